@@ -58,8 +58,13 @@ class ExactPlanner:
             status = solver.solve(model.model, _Progress(request, model.units))
         meta = _meta(solver, status, model, request.options.get("warm_start") if hinted else None)
         stops: tuple[Stop, ...] = ()
+        meta["plan_from"] = "cp-sat"
         if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
             stops = without_idle_images(instance, model.stops(solver))
+        elif warm is not None and score_plan(instance, warm).feasible:
+            # CP-SAT ran out of time before it even read the hint back (a large model on a
+            # loaded machine): the warm start is still the best plan known, so return it.
+            stops, meta["plan_from"] = warm.stops, "warm start (CP-SAT found no solution in time)"
         return Plan(stops, planner=self.name, meta=meta)
 
 

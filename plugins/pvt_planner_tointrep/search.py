@@ -106,7 +106,8 @@ class ToIntrep:
             if path is not None:
                 return path
             if self.stopped():
-                break
+                # Out of time: the cheapest last resort (the top node or nothing per division).
+                return self.best_layered_path(ranked, 1, skip_any=True)
         return self.best_layered_path(ranked, widest, skip_any=True)
 
     def layers(self, ranked: list[list[int]], count: int, skip_any: bool) -> list[list[Path]]:
@@ -133,6 +134,8 @@ class ToIntrep:
                 if self.stopped() and nxt:
                     break
                 for option in options:
+                    if self.stopped() and nxt:
+                        break
                     candidate = path + option
                     r = self.realize(candidate)
                     if r is None:

@@ -229,3 +229,25 @@ def test_an_unreachable_end_gives_an_empty_plan_that_says_so():
 def test_a_warm_start_planner_that_is_not_installed_is_named():
     with pytest.raises(InputError, match="unknown planner 'gredy'"):
         run_planner("exact:warm_start=gredy", worked_example())
+
+
+def test_out_of_time_before_any_solution_returns_the_warm_start(monkeypatch):
+    """On a large model and a loaded machine CP-SAT may stop before it has read the hint
+    back; the warm start is then still the best plan known, and the plan says so."""
+    import pvt_planner_exact
+
+    real = pvt_planner_exact._solver
+
+    def starved(request, spent_s):  # type: ignore[no-untyped-def]
+        solver = real(request, spent_s)
+        solver.parameters.max_time_in_seconds = 0.0
+        return solver
+
+    monkeypatch.setattr(pvt_planner_exact, "_solver", starved)
+    inst = world_instance(build_world(load_site("pit-24-tight")))
+    greedy = run_planner("greedy", inst, start=12)
+    exact = run_planner("exact", inst, start=12, time_limit_s=5)
+    assert exact.plan.meta["status"] == "UNKNOWN"
+    assert exact.plan.meta["plan_from"].startswith("warm start")
+    assert greedy.score.J > 0
+    assert exact.score.feasible and exact.score.J == pytest.approx(greedy.score.J)
