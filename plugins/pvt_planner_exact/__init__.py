@@ -29,6 +29,9 @@ from .model import ExactModel
 DEFAULT_TIME_LIMIT_S = 60.0
 DEFAULT_WARM_START = "greedy"
 MIN_SOLVE_S = 0.5  # even past the limit, time to read the warm start back as a solution
+# Building the model is quadratic in nodes and does not watch the clock: on fig-3-5-pit
+# (1,200 nodes) it took minutes against a 30 s limit. A few hundred nodes is what it is for.
+DEFAULT_MAX_NODES = 600
 
 
 class ExactPlanner:
@@ -37,14 +40,14 @@ class ExactPlanner:
     options: tuple[Option, ...] = (
         Option("workers", int, 1, "CP-SAT workers; 1 is deterministic, more search in parallel and may differ run to run",
                minimum=1, maximum=64),
-        Option("max_nodes", int, 2000, "refuse instances with more nodes than this", minimum=1),
+        Option("max_nodes", int, DEFAULT_MAX_NODES, "refuse instances with more nodes than this", minimum=1),
         Option("warm_start", str, DEFAULT_WARM_START,
                "planner whose plan seeds the search ('' for none); its time counts against the limit"),
     )
 
     def plan(self, instance: Instance, request: PlanRequest) -> Plan:
         clock = time.perf_counter()
-        limit = int(request.options.get("max_nodes", 2000))
+        limit = int(request.options.get("max_nodes", DEFAULT_MAX_NODES))
         if len(instance.nodes) > limit:
             raise PlanError(
                 f"exact: the instance has {len(instance.nodes)} nodes, more than max_nodes={limit}; "
