@@ -11,3 +11,17 @@ SITES = ROOT / "sites"
 @pytest.fixture
 def sites_dir() -> Path:
     return SITES
+
+
+@pytest.fixture(scope="session")
+def simple_pit_planned():
+    """(world, instance, greedy plan, its score) for simple-pit, built once per test run."""
+    from pvt_app.planning.run import run_planner
+    from pvt_app.site import load_site
+    from pvt_app.world import build_world
+    from pvt_app.world.instance import world_instance
+
+    world = build_world(load_site("simple-pit"))
+    inst = world_instance(world)
+    result = run_planner("greedy", inst, time_limit_s=30)
+    return world, inst, result.plan, result.score
