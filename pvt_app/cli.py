@@ -260,6 +260,20 @@ def cmd_export_pddl(args: argparse.Namespace) -> int:
     return run(args)
 
 
+def cmd_export(args: argparse.Namespace) -> int:
+    from pvt_app.export import body_ellipsoid, format_for, write_plan
+    from pvt_app.optwind.plan import load_plan
+
+    fmt = format_for(args.output, args.format)
+    world, inst = _load_world(args.site)
+    if fmt in ("geojson", "kml"):
+        body_ellipsoid(world)  # a site on an unknown body fails before the plan is read
+    plan = load_plan(args.plan, inst)
+    for path in write_plan(plan, inst, world, args.output, fmt):
+        print(f"wrote {path}")
+    return 0
+
+
 def cmd_bench_optw(args: argparse.Namespace) -> int:
     from pvt_app.bench.optw import cmd_bench_optw as run
 
@@ -349,6 +363,13 @@ def build_parser() -> argparse.ArgumentParser:
     from pvt_app.bench.optw import add_bench_optw_arguments
 
     add_bench_optw_arguments(bo)
+
+    sp = add("export", cmd_export, "write a plan as json, csv (image events), geojson, kml or pddl")
+    sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
+    sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("--format", choices=("json", "csv", "geojson", "kml", "pddl"),
+                    help="default: from the output's suffix; pddl writes domain.pddl and problem.pddl into -o DIR")
+    sp.add_argument("-o", "--output", required=True, metavar="FILE")
     return p
 
 

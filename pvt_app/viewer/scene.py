@@ -30,13 +30,13 @@ from pvt_app.viewer.colours import FaceColouring, face_colouring
 from pvt_app.viewer.shapes import (
     face_quads,
     metres_per_unit,
-    path_segments,
     rotation_y_to,
     scene_radius,
     transform,
     yaw_towards,
 )
 from pvt_app.world.build import World
+from pvt_app.world.routes import path_segments
 
 START_TIMEOUT_S = 30.0
 REPLY_TIMEOUT_S = 20.0
