@@ -274,6 +274,16 @@ def cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_report(args: argparse.Namespace) -> int:
+    from pvt_app.optwind.plan import load_plan
+    from pvt_app.report import write_report
+
+    world, inst = _load_world(args.site)
+    path = write_report(world, inst, load_plan(args.plan, inst), args.output)
+    print(f"wrote {path} (figures beside it)")
+    return 0
+
+
 def cmd_bench_optw(args: argparse.Namespace) -> int:
     from pvt_app.bench.optw import cmd_bench_optw as run
 
@@ -370,6 +380,11 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--format", choices=("json", "csv", "geojson", "kml", "pddl"),
                     help="default: from the output's suffix; pddl writes domain.pddl and problem.pddl into -o DIR")
     sp.add_argument("-o", "--output", required=True, metavar="FILE")
+
+    sp = add("report", cmd_report, "write a Markdown report of a plan, with PNG figures")
+    sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
+    sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for report.md and its figures")
     return p
 
 

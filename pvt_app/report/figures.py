@@ -1,0 +1,119 @@
+"""The report's figures as PNG bytes (matplotlib's Agg canvas, imported lazily; no global
+backend is set, so a front end's own matplotlib use is left alone)."""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+
+from pvt_app.optwind.instance import Instance
+from pvt_app.optwind.value import PlanScore
+from pvt_app.world.build import World
+from pvt_app.world.routes import route_points
+
+DPI = 110
+
+
+def _figure(width_in: float, height_in: float):  # type: ignore[no-untyped-def]
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(width_in, height_in), dpi=DPI, layout="constrained")
+
+
+def _png(fig) -> bytes:  # type: ignore[no-untyped-def]
+    out = io.BytesIO()
+    fig.savefig(out, format="png")
+    return out.getvalue()
+
+
+def lit_table_png(world: World, inst: Instance, score: PlanScore) -> bytes:
+    """Faces (rows) × divisions (columns): lit yellow, in shadow dark; the plan's images
+    as dots (white: earned value, red: earned nothing)."""
+    from matplotlib.colors import ListedColormap
+
+    lit = world.lit.T.astype(float)  # [P, T]
+    n_faces, n_div = lit.shape
+    fig = _figure(min(max(5.0, 2.0 + 0.45 * n_div), 12.0), min(max(3.0, 1.5 + 0.28 * n_faces), 14.0))
+    ax = fig.add_subplot()
+    ax.imshow(lit, aspect="auto", interpolation="nearest", origin="upper",
+              cmap=ListedColormap([(0.16, 0.19, 0.32), (1.0, 0.82, 0.30)]), vmin=0, vmax=1)
+    for stop in score.stops:
+        division = stop.node // inst.n_positions
+        for v in stop.views:
+            ax.plot(division, v.face, "o", ms=5, mec="black",
+                    mfc="white" if v.earned > 0 else (0.85, 0.2, 0.2))
+    ax.set_xlabel("division")
+    ax.set_ylabel("face")
+    ax.set_title("lit (yellow) or in shadow; images: white earned, red not", fontsize=9)
+    _integer_ticks(ax.xaxis, n_div)
+    _integer_ticks(ax.yaxis, n_faces)
+    return _png(fig)
+
+
+def _integer_ticks(axis, n: int) -> None:  # type: ignore[no-untyped-def]
+    step = max(1, int(np.ceil(n / 20)))
+    axis.set_ticks(range(0, n, step))
+
+
+def path_png(world: World, inst: Instance, score: PlanScore) -> bytes:
+    """The route seen from above (north up, metres) over the feature's footprint, its faces
+    and the rover positions; stops numbered in order."""
+    fig = _figure(6.5, 6.0)
+    ax = fig.add_subplot()
+    outline = world.model.footprint if world.model.footprint is not None else world.model.sight_rim
+    if outline is not None:
+        ring = np.vstack([outline, outline[:1]])
+        ax.fill(ring[:, 0], ring[:, 1], color=(0.78, 0.74, 0.70), label="feature footprint")
+    centres = world.faces.center
+    ax.scatter(centres[:, 0], centres[:, 1], s=8, c="#6b4f3a", marker="s", label="face centres")
+    pos = world.positions
+    ax.scatter(pos[:, 0], pos[:, 1], s=14, c="#999999", label="rover positions")
+    start = inst.spec.positions.start
+    order = [start] + [s.position for s in score.stops]
+    if inst.spec.positions.end is not None:
+        order.append(inst.spec.positions.end)
+    route = route_points(world, order)
+    ax.plot(route[:, 0], route[:, 1], "-", color="#ff8c1a", lw=2, label="route")
+    ax.scatter(pos[start, 0], pos[start, 1], s=60, c="#33bb44", zorder=3, label=f"start (position {start})")
+    for i, stop in enumerate(score.stops):
+        x, y = pos[stop.position, :2]
+        ax.annotate(str(i), (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
+    ax.set_aspect("equal")
+    ax.set_xlabel("east (m)")
+    ax.set_ylabel("north (m)")
+    ax.set_title(f"route, {score.path_length_m:.0f} m")
+    ax.legend(loc="best", fontsize=7)
+    return _png(fig)
+
+
+def value_curve(score: PlanScore) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(hours [N+1], value % [N+1], expected value % [N+1]) after each image in time order,
+    starting at (0, 0, 0)."""
+    views = sorted((v for s in score.stops for v in s.views), key=lambda v: v.start_s)
+    t = np.array([0.0] + [v.start_s / 3600.0 for v in views])
+    scale = 100.0 / score.J_max if score.J_max > 0 else 0.0
+    value = np.concatenate([[0.0], np.cumsum([v.earned for v in views])]) * scale
+    expected = np.concatenate([[0.0], np.cumsum([v.expected for v in views])]) * scale
+    return t, value, expected
+
+
+def value_curve_png(world: World, score: PlanScore) -> bytes:
+    """Cumulative value % (and expected value %) over mission time, divisions shaded."""
+    fig = _figure(7.0, 3.6)
+    ax = fig.add_subplot()
+    t, value, expected = value_curve(score)
+    end_h = world.n_divisions * world.division_s / 3600.0
+    for d in range(0, world.n_divisions, 2):
+        lo, hi = world.division_bounds(d)
+        ax.axvspan(lo / 3600.0, hi / 3600.0, color=(0.93, 0.93, 0.96), lw=0)
+    ax.step(np.append(t, end_h), np.append(value, value[-1]), where="post", color="#1f77b4", label="value")
+    ax.step(np.append(t, end_h), np.append(expected, expected[-1]), where="post", color="#d62728",
+            ls="--", label="expected value")
+    ax.set_xlim(0, end_h)
+    ax.set_ylim(0, 105)
+    ax.set_xlabel("mission time (h); shaded: even divisions")
+    ax.set_ylabel("% of J_max")
+    ax.set_title(f"value {score.value_pct:.1f} %, expected {score.expected_value_pct:.1f} %")
+    ax.legend(loc="lower right", fontsize=8)
+    return _png(fig)
