@@ -284,6 +284,56 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_view(args: argparse.Namespace) -> int:
+    from pvt_app.viewer import MODES, SceneViewer
+
+    world, inst = _load_world(args.site)
+    plan = score = None
+    if args.plan:
+        from pvt_app.optwind.plan import load_plan
+        from pvt_app.optwind.value import score_plan
+
+        plan = load_plan(args.plan, inst)
+        score = score_plan(inst, plan)
+    _check_view_args(args, world, score, MODES)
+    with SceneViewer(world, inst) as viewer:
+        _draw_view(viewer, args, inst, plan, score)
+        if args.html:
+            print(f"wrote {viewer.save_html(args.html)}")
+            return 0
+        print(f"scene at {viewer.url} (127.0.0.1 only); press Enter to stop the viewer")
+        if not args.no_browser:
+            viewer.open_browser()
+        import contextlib
+
+        with contextlib.suppress(EOFError, KeyboardInterrupt):
+            input()
+    return 0
+
+
+def _check_view_args(args: argparse.Namespace, world, score, modes) -> None:  # type: ignore[no-untyped-def]
+    if args.mode not in modes:
+        raise InputError(None, "--mode", f"expected one of {', '.join(modes)}, got {args.mode!r}")
+    if args.mode == "value" and score is None:
+        raise InputError(None, "--mode", "'value' colours the value a plan earns: give a PLAN")
+    if not 0 <= args.division < world.n_divisions:
+        raise InputError(None, "--division", f"expected 0..{world.n_divisions - 1}, got {args.division}")
+    if args.step is not None and (score is None or not 0 <= args.step < len(score.stops)):
+        n = 0 if score is None else len(score.stops)
+        raise InputError(None, "--step", f"expected a stop index 0..{n - 1} of the plan, got {args.step}")
+
+
+def _draw_view(viewer, args: argparse.Namespace, inst, plan, score) -> None:  # type: ignore[no-untyped-def]
+    values = score.face_scores if score is not None else None
+    viewer.show_faces(args.mode, args.division, values if args.mode == "value" else None)
+    if plan is None:
+        return
+    viewer.show_path([inst.spec.positions.start] + [s.position for s in score.stops])
+    if args.step is not None:
+        stop = score.stops[args.step]
+        viewer.show_step(stop.position, list(plan.stops[args.step].faces), stop.node // inst.n_positions)
+
+
 def cmd_bench_optw(args: argparse.Namespace) -> int:
     from pvt_app.bench.optw import cmd_bench_optw as run
 
@@ -385,6 +435,15 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
     sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")
     sp.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for report.md and its figures")
+
+    sp = add("view", cmd_view, "show the site (and a plan) in the 3D viewer in a web browser")
+    sp.add_argument("plan", nargs="?", help="plan JSON (pvt-plan/1) whose route to draw")
+    sp.add_argument("--site", default=DEFAULT_SITE, help=f"site file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("--mode", default="lit", help="face colours: lit, views or value (default lit)")
+    sp.add_argument("--division", type=int, default=0, help="division for lit/views colours (default 0)")
+    sp.add_argument("--step", type=int, help="show the rover at this stop of the plan (0-based)")
+    sp.add_argument("--html", metavar="FILE", help="write the scene as one standalone HTML file and exit")
+    sp.add_argument("--no-browser", action="store_true", help="print the URL, do not open a browser")
     return p
 
 

@@ -112,8 +112,19 @@ def plan_csv(world: World, inst: Instance, score: PlanScore) -> str:
     writer = csv.DictWriter(out, fieldnames=CSV_COLUMNS, lineterminator="\n")
     writer.writeheader()
     for row in image_events(world, inst, score):
-        writer.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
+        writer.writerow({k: _csv_number(k, v) for k, v in row.items()})
     return out.getvalue()
+
+
+def _csv_number(column: str, value: Any) -> Any:
+    """Millisecond times, 0.1 mm coordinates, value to 6 significant digits (exact when short)."""
+    if not isinstance(value, float):
+        return value
+    if column.endswith("_s"):
+        return f"{value:.3f}"
+    if column.endswith("_m"):
+        return f"{value:.4f}"
+    return f"{value:.6g}"
 
 
 # ---------------------------------------------------------------------------------------

@@ -32,10 +32,12 @@ def test_csv_rows_are_the_scorers_views(simple_pit_planned, tmp_path):
     for row, (i, stop, view) in zip(rows, views):
         assert int(row["stop"]) == i and int(row["position"]) == stop.position
         assert int(row["face"]) == view.face and row["reason"] == view.reason
-        assert float(row["earned"]) == view.earned and float(row["expected"]) == view.expected
-        assert float(row["start_s"]) == view.start_s and float(row["arrival_s"]) == stop.arrival_s
+        assert float(row["earned"]) == view.earned  # steps of 0.5: exact
+        assert float(row["expected"]) == pytest.approx(view.expected, rel=1e-5)
+        assert float(row["start_s"]) == pytest.approx(view.start_s, abs=5e-4)
+        assert float(row["arrival_s"]) == pytest.approx(stop.arrival_s, abs=5e-4)
         xyz = [float(row[k]) for k in ("x_m", "y_m", "z_m")]
-        assert xyz == pytest.approx(world.positions[stop.position].tolist())
+        assert xyz == pytest.approx(world.positions[stop.position].tolist(), abs=5e-5)
         assert row["utc"] == ""  # simple-pit gives no mission.start
     assert sum(float(r["earned"]) for r in rows) == pytest.approx(score.J)
 
@@ -48,6 +50,7 @@ def test_csv_gives_utc_when_the_site_has_a_start(simple_pit_planned, tmp_path):
     seconds = score.stops[0].views[0].start_s
     want = np.datetime64("2026-03-01T06:00:00") + np.timedelta64(int(round(seconds * 1e6)), "us")
     assert np.datetime64(first["utc"].removesuffix("Z")) == want
+    assert first["utc"].endswith("Z")
 
 
 def test_geojson_waypoints_round_trip_to_site_metres(simple_pit_planned, tmp_path):

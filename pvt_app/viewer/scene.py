@@ -302,7 +302,7 @@ class SceneViewer:
         w = self.world
         ground, camera = w.positions[position], w.cameras[position]
         target = w.faces.center[faces[0]] if faces else np.array([0.0, 0.0, camera[2]])
-        size = max(1.0, 0.03 * self.radius_m)  # visible at site scale, never smaller than a rover
+        size = 0.04 * self.radius_m  # drawn to the scene's scale so it shows at a pit and beside a rock
         heading = yaw_towards(ground, target)
         body_centre = ground + np.array([0.0, 0.0, 0.25 * size])
         self._set_object("step/rover/body", g.Box([size, 0.7 * size, 0.5 * size]),

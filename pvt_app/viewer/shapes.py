@@ -15,8 +15,8 @@ Y = np.array([0.0, 1.0, 0.0])
 
 
 def scene_radius(world: World) -> float:
-    """Metres from the site origin to the farthest face corner or rover position."""
-    pts = np.vstack([world.faces.corners.reshape(-1, 3), world.positions])
+    """Metres from the site origin to the farthest face corner, rover position or camera."""
+    pts = np.vstack([world.faces.corners.reshape(-1, 3), world.positions, world.cameras])
     return float(max(np.linalg.norm(pts[:, :2], axis=1).max(), np.abs(pts[:, 2]).max(), 1.0))
 
 

@@ -61,7 +61,8 @@ def test_figures_exist_are_pictures_and_are_linked(report):
         assert file.stat().st_mode & stat.S_IRGRP  # readable by the team, not just the owner
         image = np.asarray(Image.open(file).convert("RGB"))
         assert image.shape[0] > 200 and image.shape[1] > 300
-        colours = np.unique(image.reshape(-1, 3), axis=0)
+        packed = image[..., 0].astype(np.int32) << 16 | image[..., 1].astype(np.int32) << 8 | image[..., 2]
+        colours = np.unique(packed)
         assert len(colours) > 20, f"{name} looks blank"
 
 

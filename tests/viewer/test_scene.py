@@ -207,3 +207,24 @@ def test_screenshot_shows_the_scene(viewer, tmp_path):
     assert image.shape[:2] == (600, 800)
     yellow = np.all(np.abs(image.astype(int) - np.array(LIT_RGB) * 255) < 60, axis=-1)
     assert yellow.sum() > 100, "no lit (yellow) face in the picture"
+
+
+def test_cli_view_writes_a_standalone_scene(simple_pit_planned, tmp_path, capsys):
+    import base64
+
+    import umsgpack
+
+    from pvt_app.cli import main
+    from pvt_app.export import write_plan
+    from pvt_app.viewer.scene import _BLOB
+
+    world, inst, plan, _ = simple_pit_planned
+    write_plan(plan, inst, world, tmp_path / "p.json", "json")
+    html = tmp_path / "scene.html"
+    argv = ["view", str(tmp_path / "p.json"), "--site", "simple-pit", "--step", "1", "--mode", "value"]
+    assert main(argv + ["--html", str(html)]) == 0
+    paths = {umsgpack.unpackb(base64.b64decode(b))["path"] for b in _BLOB.findall(html.read_text())}
+    assert {"/pvt/faces", "/pvt/path", "/pvt/step/camera", "/pvt/step/sun/shaft"} <= paths
+    capsys.readouterr()
+    assert main(argv[:4] + ["--step", "99", "--html", str(html)]) == 2
+    assert "--step: expected a stop index" in capsys.readouterr().err
