@@ -260,12 +260,20 @@ def cmd_export_pddl(args: argparse.Namespace) -> int:
     return run(args)
 
 
+def _site_world(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    """The site's world and instance, started where `--start` says (as `pvt plan --start`)."""
+    from pvt_app.planning.run import with_start
+
+    world, inst = _load_world(args.site)
+    return world, with_start(inst, args.start)
+
+
 def cmd_export(args: argparse.Namespace) -> int:
     from pvt_app.export import body_ellipsoid, format_for, write_plan
     from pvt_app.optwind.plan import load_plan
 
     fmt = format_for(args.output, args.format)
-    world, inst = _load_world(args.site)
+    world, inst = _site_world(args)
     if fmt in ("geojson", "kml"):
         body_ellipsoid(world)  # a site on an unknown body fails before the plan is read
     plan = load_plan(args.plan, inst)
@@ -278,7 +286,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     from pvt_app.optwind.plan import load_plan
     from pvt_app.report import write_report
 
-    world, inst = _load_world(args.site)
+    world, inst = _site_world(args)
     path = write_report(world, inst, load_plan(args.plan, inst), args.output)
     print(f"wrote {path} (figures beside it)")
     return 0
@@ -287,7 +295,7 @@ def cmd_report(args: argparse.Namespace) -> int:
 def cmd_view(args: argparse.Namespace) -> int:
     from pvt_app.viewer import MODES, SceneViewer
 
-    world, inst = _load_world(args.site)
+    world, inst = _site_world(args)
     plan = score = None
     if args.plan:
         from pvt_app.optwind.plan import load_plan
@@ -326,12 +334,10 @@ def _check_view_args(args: argparse.Namespace, world, score, modes) -> None:  # 
 def _draw_view(viewer, args: argparse.Namespace, inst, plan, score) -> None:  # type: ignore[no-untyped-def]
     values = score.face_scores if score is not None else None
     viewer.show_faces(args.mode, args.division, values if args.mode == "value" else None)
-    if plan is None:
-        return
-    viewer.show_path([inst.spec.positions.start] + [s.position for s in score.stops])
-    if args.step is not None:
-        stop = score.stops[args.step]
-        viewer.show_step(stop.position, list(plan.stops[args.step].faces), stop.node // inst.n_positions)
+    if plan is not None:
+        viewer.show_plan(plan, colour_faces=False)
+        if args.step is not None:
+            viewer.show_stop(plan, args.step)
 
 
 def cmd_bench_optw(args: argparse.Namespace) -> int:
@@ -430,11 +436,13 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--format", choices=("json", "csv", "geojson", "kml", "pddl"),
                     help="default: from the output's suffix; pddl writes domain.pddl and problem.pddl into -o DIR")
     sp.add_argument("-o", "--output", required=True, metavar="FILE")
+    sp.add_argument("--start", type=int, help="the start position the plan was made from (as pvt plan --start)")
 
     sp = add("report", cmd_report, "write a Markdown report of a plan, with PNG figures")
     sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
     sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")
     sp.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for report.md and its figures")
+    sp.add_argument("--start", type=int, help="the start position the plan was made from (as pvt plan --start)")
 
     sp = add("view", cmd_view, "show the site (and a plan) in the 3D viewer in a web browser")
     sp.add_argument("plan", nargs="?", help="plan JSON (pvt-plan/1) whose route to draw")
@@ -444,6 +452,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--step", type=int, help="show the rover at this stop of the plan (0-based)")
     sp.add_argument("--html", metavar="FILE", help="write the scene as one standalone HTML file and exit")
     sp.add_argument("--no-browser", action="store_true", help="print the URL, do not open a browser")
+    sp.add_argument("--start", type=int, help="the start position the plan was made from (as pvt plan --start)")
     return p
 
 

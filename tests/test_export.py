@@ -133,3 +133,18 @@ def test_cli_export_and_its_errors(simple_pit_planned, tmp_path, capsys):
     assert main(["export", str(plan_file), "--site", str(site), "-o", str(tmp_path / "p.kml")]) == 2
     err = capsys.readouterr().err
     assert "other.yaml: body: expected earth, moon or mars" in err and "Traceback" not in err
+
+
+def test_cli_export_of_a_plan_from_another_start(simple_pit_planned, tmp_path, capsys):
+    from pvt_app.planning.run import run_planner
+
+    world, inst, _, _ = simple_pit_planned
+    result = run_planner("greedy", inst, start=3, time_limit_s=30)
+    write_plan(result.plan, result.instance, world, tmp_path / "p3.json", "json")
+    out = str(tmp_path / "p3.geojson")
+    assert main(["export", str(tmp_path / "p3.json"), "--site", "simple-pit", "-o", out]) == 2
+    assert "instance_hash" in capsys.readouterr().err
+    assert main(["export", str(tmp_path / "p3.json"), "--site", "simple-pit", "--start", "3", "-o", out]) == 0
+    route = json.loads((tmp_path / "p3.geojson").read_text())["features"][0]["geometry"]["coordinates"]
+    start_llh = [[route[0][1], route[0][0], route[0][2]]]
+    assert np.allclose(geodetic_to_enu(world, start_llh)[0], world.positions[3], atol=0.01)

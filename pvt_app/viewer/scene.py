@@ -26,6 +26,8 @@ from typing import Any
 import numpy as np
 
 from pvt_app.optwind.instance import Instance
+from pvt_app.optwind.plan import Plan
+from pvt_app.optwind.value import PlanScore
 from pvt_app.viewer.colours import FaceColouring, face_colouring
 from pvt_app.viewer.shapes import (
     face_quads,
@@ -248,6 +250,29 @@ class SceneViewer:
         self._draw_rover(position, faces)
         self._draw_rays(position, faces, division)
         self._draw_sun(division)
+
+    def show_plan(self, plan: Plan, colour_faces: bool = True) -> PlanScore:
+        """Draw `plan`'s route from the instance's start through its stops (and to the end
+        position, if any); with `colour_faces`, colour the faces by the value it earns.
+        Returns the plan's score."""
+        from pvt_app.optwind.value import score_plan
+
+        score = score_plan(self.instance, plan)
+        order = [self.instance.spec.positions.start] + [s.position for s in score.stops]
+        if self.instance.spec.positions.end is not None:
+            order.append(self.instance.spec.positions.end)
+        self.show_path(order)
+        if colour_faces:
+            self.show_faces("value", 0, score.face_scores)
+        return score
+
+    def show_stop(self, plan: Plan, index: int) -> None:
+        """`show_step` for stop `index` of `plan` (its position, faces and division)."""
+        if not 0 <= index < len(plan.stops):
+            raise ValueError(f"stop {index} out of range 0..{len(plan.stops) - 1}")
+        stop = plan.stops[index]
+        division, position = divmod(stop.node, self.instance.n_positions)
+        self.show_step(position, list(stop.faces), division)
 
     def clear_step(self) -> None:
         self._delete("step")

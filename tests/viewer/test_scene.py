@@ -132,6 +132,22 @@ def test_step_draws_rover_camera_rays_and_sun(viewer, simple_pit_planned):
     assert np.allclose(lit, np.where(world.lit[division][:, None].astype(bool), LIT_RGB, UNLIT_RGB))
 
 
+def test_show_plan_and_show_stop(viewer, simple_pit_planned):
+    world, inst, plan, score = simple_pit_planned
+    got = viewer.show_plan(plan)
+    assert got.value_pct == score.value_pct
+    scene = objects(viewer)
+    drawn = geometry(scene["/pvt/path"])["position"].reshape(-1, 2, 3)
+    assert np.allclose(drawn[0, 0, :2], world.positions[inst.spec.positions.start, :2])
+    assert np.allclose(drawn[-1, 1, :2], world.positions[score.stops[-1].position, :2])
+    assert np.allclose(geometry(scene["/pvt/faces"])["color"][::4], ramp(score.face_scores / inst.cap))
+    viewer.show_stop(plan, 1)
+    rays = [p for p in objects(viewer) if p.startswith("/pvt/step/rays/")]
+    assert len(rays) == len(plan.stops[1].faces)
+    with pytest.raises(ValueError, match="stop 99"):
+        viewer.show_stop(plan, 99)
+
+
 def test_a_browser_gets_the_page_and_the_buffered_scene(viewer):
     page = urllib.request.urlopen(viewer.url, timeout=10).read().decode()
     assert "main.min.js" in page
