@@ -245,6 +245,20 @@ def cmd_schema(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sun(args: argparse.Namespace) -> int:
+    from pvt_app.suncmd import cmd_sun as run
+
+    return run(args, _emit)
+
+
+def cmd_bench_sun(args: argparse.Namespace) -> int:
+    from pvt_app.bench.sun import bench_sun, bench_sun_text
+
+    result = bench_sun(epochs=args.epochs, repeat=args.repeat)
+    _emit(args, result, bench_sun_text(result))
+    return 0
+
+
 def cmd_bench_world(args: argparse.Namespace) -> int:
     from pvt_app.bench.world import bench_world, bench_world_text
 
@@ -349,6 +363,16 @@ def build_parser() -> argparse.ArgumentParser:
     from pvt_app.bench.optw import add_bench_optw_arguments
 
     add_bench_optw_arguments(bo)
+    bs = bsub.add_parser("sun", help="sun directions per second: SPICE on each body vs the analytic sun")
+    bs.set_defaults(func=cmd_bench_sun)
+    bs.add_argument("--epochs", type=int, default=1000)
+    bs.add_argument("--repeat", type=int, default=5, help="runs; medians are reported")
+    bs.add_argument("--json", action="store_true")
+    bs.add_argument("-o", "--output")
+
+    from pvt_app.suncmd import add_sun_arguments
+
+    add_sun_arguments(add("sun", cmd_sun, "the sun's azimuth/elevation over a window, with sunrise and sunset"))
     return p
 
 

@@ -61,7 +61,8 @@ def load_site(name_or_path: str | Path, host: PluginHost | None = None) -> Loade
     coarse_plugin = host.get("coarse_models", site.coarse_model.type, str(path), "coarse_model.type")
     coarse_config = _validate(coarse_plugin.config, dict(site.coarse_model.model_extra or {}), path, ("coarse_model",))
     sun_plugin = host.get("sun_models", site.sun.model, str(path), "sun.model")
-    sun_config = _validate(sun_plugin.config, dict(site.sun.model_extra or {}), path, ("sun",))
+    sun_config = _validate(sun_plugin.config, dict(site.sun.model_extra or {}), path, ("sun",),
+                           {"site": site, "path": path})
     _check_indices(site, path)
     return LoadedSite(site, path, coarse_plugin, coarse_config, sun_plugin, sun_config)
 
@@ -83,9 +84,11 @@ def _read_yaml(path: Path) -> Any:
     return data
 
 
-def _validate(model: type[BaseModel], data: Any, path: Path, prefix: tuple[Any, ...]) -> Any:
+def _validate(model: type[BaseModel], data: Any, path: Path, prefix: tuple[Any, ...],
+              context: dict[str, Any] | None = None) -> Any:
+    """Validate `data`; a plugin's schema gets `context` {"site", "path"} to check it against the site."""
     try:
-        return model.model_validate(data)
+        return model.model_validate(data, context=context)
     except ValidationError as exc:
         raise site_error(exc, path, prefix) from None
 

@@ -168,7 +168,7 @@ class Site(_Strict):
 
     @model_validator(mode="after")
     def _other_body_needs_a_day(self) -> Site:
-        if self.body == "other" and "solar_day" not in (self.sun.model_extra or {}):
+        if self.body == "other" and self.sun.model == "analytic" and "solar_day" not in (self.sun.model_extra or {}):
             raise ValueError("body 'other': expected sun.solar_day (sunrise to next sunrise)")
         return self
 

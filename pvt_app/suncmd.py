@@ -1,0 +1,76 @@
+"""`pvt sun SITE`: the sun's azimuth/elevation over a window, and sunrise/sunset times."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from pvt_app.errors import InputError
+
+
+def add_sun_arguments(sp: argparse.ArgumentParser) -> None:
+    sp.add_argument("site", help="site file or built-in site name")
+    sp.add_argument("--from", dest="t_from", help="ISO-8601 UTC (or a mission time such as 2h); "
+                    "default the mission start")
+    sp.add_argument("--to", dest="t_to", help="ISO-8601 UTC (or a mission time); default the mission end")
+    sp.add_argument("--step", default="1h", help="sample spacing, e.g. 10min, 1h (default 1h)")
+    sp.add_argument("--json", action="store_true", help="samples and events, machine-readable")
+    sp.add_argument("-o", "--output", help="also write the JSON to this file")
+    sp.add_argument("--write-kernels", metavar="FILE",
+                    help="write the packaged SPICE kernel set for this site as a meta-kernel (to edit and "
+                         "name in sun.kernels), then stop")
+
+
+def cmd_sun(args: argparse.Namespace, emit) -> int:  # type: ignore[no-untyped-def]
+    from pvt_app.site import load_site
+    from pvt_app.site.schema import parse_duration
+    from pvt_app.world.sunclock import mission_start, sun_track, track_json, track_text
+
+    loaded = load_site(args.site)
+    if args.write_kernels:
+        return _write_kernels(loaded, args.write_kernels)
+    start = mission_start(loaded)
+    t_from = _when(args.t_from, start, "--from", 0.0)
+    t_to = _when(args.t_to, start, "--to", loaded.site.mission.duration)
+    step = _duration(parse_duration, args.step, "--step")
+    track = sun_track(loaded, t_from, t_to, step)
+    title = f"{loaded.site.name}: sun model {loaded.site.sun.model}, {loaded.site.body} " \
+            f"{loaded.site.location.lat_deg:.4f}°, {loaded.site.location.lon_deg:.4f}°"
+    emit(args, track_json(track), track_text(track, title))
+    return 0
+
+
+def _when(text: str | None, start, option: str, default: float) -> float:  # type: ignore[no-untyped-def]
+    from pvt_app.site.schema import parse_duration
+    from pvt_app.world.sunclock import utc_to_mission
+
+    if text is None:
+        return default
+    try:
+        return float(parse_duration(text))
+    except ValueError:
+        pass
+    if start is None:
+        raise InputError(None, option, f"expected a mission time such as 2h (the site gives no mission.start), got {text!r}")
+    return utc_to_mission(start, text, option)
+
+
+def _duration(parse, text: str, option: str) -> float:  # type: ignore[no-untyped-def]
+    try:
+        return float(parse(text))
+    except (ValueError, TypeError):
+        raise InputError(None, option, f"expected a duration such as 10min or 1h, got {text!r}") from None
+
+
+def _write_kernels(loaded, path: str) -> int:  # type: ignore[no-untyped-def]
+    """Ask the sun plugin for its kernel list as a meta-kernel (only kernel-based models have one)."""
+    from pvt_app.fileio import write_text_atomic
+
+    meta_kernel = getattr(loaded.sun_plugin, "meta_kernel", None)
+    if meta_kernel is None:
+        raise InputError(loaded.path, "sun.model", f"expected a kernel-based sun model (spice) for "
+                         f"--write-kernels, not {loaded.site.sun.model!r}")
+    text = meta_kernel(loaded.sun_config, loaded.site)
+    write_text_atomic(path, text)
+    print(f"wrote {path}", file=sys.stderr)
+    return 0
