@@ -155,8 +155,8 @@ class SpiceSun:
         et = et0 + times
         if len(et) and not coverage.contains(float(et.min()), float(et.max())):
             lo, hi = (spiceypy.et2utc(float(x), "ISOC", 0) + "Z" for x in (et.min(), et.max()))
-            raise InputError(source, "mission.start", f"the times {lo} to {hi} are outside the kernels' "
-                             f"coverage {coverage.describe()} ({kernels.names()})")
+            raise InputError(source, "mission.start", f"{site.mission.start}: the times {lo} to {hi} are "
+                             f"outside the kernels' coverage {coverage.describe()} ({kernels.names()})")
         return et
 
 

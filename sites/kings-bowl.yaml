@@ -1,0 +1,42 @@
+# King's Bowl, Great Rift of Idaho (Craters of the Moon National Monument), the field site of
+# thesis §7.1 and Appendix B.1. Sources: thesis §7.1 (outline traced in Google Earth and
+# projected down to the estimated depth; camera positions "at roughly 8 m increments along
+# both the east and west side of the pit"; time "discretized into two-hour increments");
+# DESIGN §10 (about 42.96° N, 113.22° W; ~76 m long, 30 m wide, 30 m deep).
+# Approximate: the outline is a smooth elongated shape 76 m × 30 m with its long axis due
+# north (the thesis's traced KML is not reproduced), the elevation (~1,500 m), the date (a
+# summer day, 2026-07-15; the field days are not given), and the hand-measured path lengths
+# (replaced by straight legs that keep 1 m from the rim).
+# Times: 13:00–01:00 UTC is about 06:20–18:20 local mean solar time (solar noon ≈ 19:39 UTC).
+name: kings-bowl
+description: King's Bowl pit, Idaho (thesis §7.1) — outline, 18 rim positions, 2-hour divisions, SPICE sun
+body: earth
+location: {lat_deg: 42.96, lon_deg: -113.22, elevation_m: 1500}
+mission:
+  start: "2026-07-15T13:00:00Z"
+  duration: 12h
+  divisions: 6
+sun: {model: spice}
+coarse_model:
+  type: outline
+  depth_m: 30
+  points_m: [[0.0, 38.0], [-7.0, 35.7], [-11.4, 28.8], [-14.1, 17.6], [-15.0, 0.0], [-14.1, -17.6],
+             [-11.4, -28.8], [-7.0, -35.7], [0.0, -38.0], [7.0, -35.7], [11.4, -28.8], [14.1, -17.6],
+             [15.0, 0.0], [14.1, 17.6], [11.4, 28.8], [7.0, 35.7]]
+faces: {angular: 20, vertical: 2}
+positions:
+  mode: list
+  # West rim north to south (0–8), then east rim south to north (9–17): ~8 m apart.
+  # About 1.5 m back from the rim, as a person with a tripod stands to look down the far wall.
+  points: [[-11, 32], [-14, 24], [-16, 16], [-16.5, 8], [-16.5, 0], [-16.5, -8], [-16, -16], [-14, -24], [-11, -32],
+           [11, -32], [14, -24], [16, -16], [16.5, -8], [16.5, 0], [16.5, 8], [16, 16], [14, 24], [11, 32]]
+rover:
+  speed_mps: 0.5          # a person carrying a tripod over broken basalt
+  min_approach_m: 1
+  start: 0
+  service_time: 2min
+camera:
+  fov_deg: [40, 27]       # approximate: Canon EOS Rebel T3 (APS-C) with a wide lens setting
+  pixels: [4272, 2848]
+  height_m: 1.5           # tripod
+thresholds: table-7.1
