@@ -16,6 +16,9 @@ def add_sun_arguments(sp: argparse.ArgumentParser) -> None:
     sp.add_argument("--step", default="1h", help="sample spacing, e.g. 10min, 1h (default 1h)")
     sp.add_argument("--json", action="store_true", help="samples and events, machine-readable")
     sp.add_argument("-o", "--output", help="also write the JSON to this file")
+    sp.add_argument("--compare-analytic", action="store_true",
+                    help="also: the analytic sun's error against this one over the first daylight in the window "
+                         "(its t0 set from the sunrise found)")
     sp.add_argument("--write-kernels", metavar="FILE",
                     help="write the packaged SPICE kernel set for this site as a meta-kernel (to edit and "
                          "name in sun.kernels), then stop")
@@ -36,8 +39,25 @@ def cmd_sun(args: argparse.Namespace, emit) -> int:  # type: ignore[no-untyped-d
     track = sun_track(loaded, t_from, t_to, step)
     title = f"{loaded.site.name}: sun model {loaded.site.sun.model}, {loaded.site.body} " \
             f"{loaded.site.location.lat_deg:.4f}°, {loaded.site.location.lon_deg:.4f}°"
-    emit(args, track_json(track), track_text(track, title))
+    data, text = track_json(track), track_text(track, title)
+    if args.compare_analytic:
+        data["analytic_comparison"], more = _comparison(loaded, t_from, t_to, step, start)
+        text += "\n" + more
+    emit(args, data, text)
     return 0
+
+
+def _comparison(loaded, t_from: float, t_to: float, step: float, start) -> tuple[dict, str]:  # type: ignore[no-untyped-def]
+    from dataclasses import asdict
+
+    from pvt_app.world.sunclock import compare_analytic, mission_to_utc
+
+    c = compare_analytic(loaded, t_from, t_to, step)
+    when = (lambda t: mission_to_utc(start, t)) if start else (lambda t: f"t = {t:.0f} s")
+    text = (f"analytic sun (δ = {c.declination_deg:g}°, P = {c.solar_day_s / 3600:.1f} h, sunrise at "
+            f"{when(c.sunrise_s)}) vs {loaded.site.sun.model} until sunset {when(c.sunset_s)}: "
+            f"max {c.max_deg:.2f}°, median {c.median_deg:.2f}° over {c.samples} samples")
+    return asdict(c), text
 
 
 def _when(text: str | None, start, option: str, default: float) -> float:  # type: ignore[no-untyped-def]

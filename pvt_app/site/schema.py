@@ -94,6 +94,17 @@ class GridPositions(_Strict):
 class ListPositions(_Strict):
     mode: Literal["list"]
     points: Annotated[list[Annotated[list[float], Field(min_length=2, max_length=3)]], Field(min_length=1)]
+    camera_heights_m: list[NonNeg] | None = Field(
+        None, description="per point: camera height above that ground point (an arm's reach); "
+        "replaces camera.height_m for the listed positions"
+    )
+
+    @model_validator(mode="after")
+    def _one_height_per_point(self) -> ListPositions:
+        if self.camera_heights_m is not None and len(self.camera_heights_m) != len(self.points):
+            raise ValueError(f"expected camera_heights_m to have one height per point "
+                             f"({len(self.points)}), got {len(self.camera_heights_m)}")
+        return self
 
 
 Positions = Annotated[

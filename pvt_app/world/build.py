@@ -19,7 +19,7 @@ from pvt_app.world.illumination import (
     lit_faces,
 )
 from pvt_app.world.paths import all_pairs_distances, edges_graph, grow_polygon, path_graph
-from pvt_app.world.positions import rover_positions
+from pvt_app.world.positions import camera_heights, rover_positions
 from pvt_app.world.visibility import visible_faces
 
 SAMPLES_PER_DIVISION = 5
@@ -87,7 +87,8 @@ def build_world(loaded: LoadedSite) -> World:
 
     positions = rover_positions(site, model, source)
     _check_rover_indices(site, len(positions), source)
-    cameras = positions + np.array([0.0, 0.0, site.camera.height_m])
+    cameras = positions.copy()
+    cameras[:, 2] += camera_heights(site, len(positions))
     visible, view, view_xy, ranges = visible_faces(cameras, faces, site.camera, rays)
     t_vis = time.perf_counter()
 

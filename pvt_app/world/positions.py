@@ -140,6 +140,15 @@ def _grid(spec: GridPositions, site: Site, model: CoarseModel) -> np.ndarray:
     return np.column_stack([points, np.zeros(len(points))])
 
 
+def camera_heights(site: Site, n_positions: int) -> np.ndarray:
+    """Camera height above each position's ground point [L], metres: `camera.height_m`, or a
+    listed position's own `camera_heights_m` entry (an arm-mounted camera raised or lowered)."""
+    spec = site.positions
+    if isinstance(spec, ListPositions) and spec.camera_heights_m is not None:
+        return np.asarray(spec.camera_heights_m, float)
+    return np.full(n_positions, site.camera.height_m)
+
+
 def _listed(spec: ListPositions) -> np.ndarray:
     return np.array([[*p[:2], p[2] if len(p) == 3 else 0.0] for p in spec.points], float)
 

@@ -149,3 +149,41 @@ def track_text(track: SunTrack, title: str) -> str:
         stamp = mission_to_utc(track.start, ev.t_s) if dated else f"t = {ev.t_s:.1f} s"  # type: ignore[arg-type]
         lines.append(f"  {ev.kind:<8} {stamp}")
     return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class AnalyticComparison:
+    """The analytic sun (§3.1) against the site's sun model from its first sunrise in the
+    window to the following sunset, the analytic sun's sunrise put on the one found (its t0 is
+    the mission start's time after that sunrise)."""
+
+    sunrise_s: float
+    sunset_s: float
+    solar_day_s: float
+    declination_deg: float
+    max_deg: float
+    median_deg: float
+    samples: int
+
+
+def compare_analytic(loaded: LoadedSite, t_from: float, t_to: float, step_s: float,
+                     declination_deg: float = 0.0) -> AnalyticComparison:
+    """Angles between the two suns' unit vectors over one daylight, sampled every `step_s`."""
+    from pvt_app.plugins import default_host
+
+    events = sun_events(loaded, t_from, t_to)
+    rise = next((e.t_s for e in events if e.kind == "sunrise"), None)
+    sunset = next((e.t_s for e in events if e.kind == "sunset" and rise is not None and e.t_s > rise), None)
+    if rise is None or sunset is None:
+        raise InputError(None, "--from/--to", "expected a window holding a sunrise and the sunset after it")
+    analytic = default_host().get("sun_models", "analytic")
+    day = solar_day_s(loaded)
+    config = analytic.config.model_validate({"declination_deg": declination_deg, "solar_day": day})
+    site = loaded.site.model_copy(update={"mission": loaded.site.mission.model_copy(
+        update={"start_after_sunrise": 0.0})})
+    t = np.arange(rise, sunset, step_s)
+    ref = directions(loaded, t)
+    ana = np.asarray(analytic.directions(config, site, t - rise), float)  # its t counts from sunrise
+    angles = np.degrees(np.arccos(np.clip(np.sum(ref * ana, axis=1), -1.0, 1.0)))
+    return AnalyticComparison(rise, sunset, day, declination_deg, float(angles.max()),
+                              float(np.median(angles)), len(t))

@@ -22,11 +22,11 @@ from datetime import UTC, datetime
 
 import numpy as np
 import pytest
+from pvt_sun_spice import SpiceSunConfig
+from pvt_sun_spice.topocentric import MARS_RADII_KM
 
 from pvt_app.site import load_site
 from pvt_app.world.summary import sun_az_el
-from pvt_sun_spice import SpiceSunConfig
-from pvt_sun_spice.topocentric import MARS_RADII_KM
 
 marstime = pytest.importorskip("marstime")
 

@@ -1,0 +1,25 @@
+# The Marius Hills Hole, Moon. Sources: DESIGN §10 (about 14.09° N, 303.31° E; ~58–65 m
+# across, ~80 m deep). Approximate: a cylinder 60 m across and 80 m deep.
+# Lunar day: sunrise 2027-01-19 21:28 UTC, sunset 2027-02-03 16:39 UTC (`pvt sun marius-hills
+# --from 2027-01-15T00:00Z --to 2027-02-05T00:00Z --step 1d`); the mission runs 14 days from
+# ~15 h after sunrise.
+name: marius-hills
+description: Marius Hills Hole, Moon — a deep 60 m pit, SPICE sun
+body: moon
+location: {lat_deg: 14.09, lon_deg: 303.31}
+mission:
+  start: "2027-01-20T12:00:00Z"
+  duration: 336h
+  divisions: 14
+sun: {model: spice}
+coarse_model: {type: cylinder, radius_m: 30, depth_m: 80}
+faces: {angular: 12, vertical: 4}
+positions: {mode: synthesize, margin: 0.9}
+rover:
+  speed_mps: 0.05
+  division_distance_m: 300
+  min_approach_m: 2
+  start: 0
+  service_time: 60s
+camera: {fov_deg: [60, 45], pixels: [1024, 768], height_m: 1.5}
+thresholds: table-7.1
