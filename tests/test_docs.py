@@ -25,6 +25,7 @@ import yaml
 from pvt_coarse_basic.meshfile import MeshFileConfig
 from pvt_coarse_basic.prism import CylinderConfig, OutlineConfig
 from pvt_sun_analytic import AnalyticSunConfig
+from pvt_sun_spice import SpiceSunConfig
 from pydantic import BaseModel
 
 from pvt_app import hookspecs
@@ -39,7 +40,7 @@ from pvt_app.world import build_world
 from pvt_app.world.instance import world_instance
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
-PLUGIN_CONFIGS = (CylinderConfig, OutlineConfig, MeshFileConfig, AnalyticSunConfig)
+PLUGIN_CONFIGS = (CylinderConfig, OutlineConfig, MeshFileConfig, AnalyticSunConfig, SpiceSunConfig)
 
 
 def doc(name: str) -> str:

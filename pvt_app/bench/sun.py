@@ -42,8 +42,8 @@ def _timed(loaded, times: np.ndarray) -> float:  # type: ignore[no-untyped-def]
 
 def bench_sun_text(result: dict) -> str:
     lines = [f"sun directions, {result['epochs']} epochs, median of {result['repeat']} runs",
-             f"{'model':<26} {'site':<14} {'first call (s)':>14} {'median (s)':>11} {'µs/epoch':>9}"]
+             f"{'model':<26} {'site':<14} {'first call (s)':>14} {'median (ms)':>12} {'µs/epoch':>9}"]
     for r in result["rows"]:
-        lines.append(f"{r['label']:<26} {r['site']:<14} {r['first_call_s']:14.3f} {r['median_s']:11.4f} "
-                     f"{r['per_epoch_us']:9.1f}")
+        lines.append(f"{r['label']:<26} {r['site']:<14} {r['first_call_s']:14.3f} {r['median_s'] * 1e3:12.2f} "
+                     f"{r['per_epoch_us']:9.2f}")
     return "\n".join(lines)
