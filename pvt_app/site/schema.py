@@ -6,6 +6,7 @@ Durations may be numbers of seconds or strings such as `2h`, `30min`, `90s`, `1.
 from __future__ import annotations
 
 import re
+from datetime import UTC, date, datetime
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
@@ -47,8 +48,19 @@ class Location(_Strict):
     elevation_m: float = 0.0
 
 
+def _iso_text(value: Any) -> Any:
+    """YAML reads an unquoted 2027-01-13T12:00:00Z as a datetime: keep it as ISO text (UTC)."""
+    if isinstance(value, datetime):
+        if value.tzinfo is not None:
+            value = value.astimezone(UTC).replace(tzinfo=None)
+        return value.isoformat() + "Z"
+    if isinstance(value, date):
+        return value.isoformat() + "T00:00:00Z"
+    return value
+
+
 class Mission(_Strict):
-    start: str | None = Field(None, description="ISO-8601 UTC start (for the SPICE sun)")
+    start: Annotated[str | None, BeforeValidator(_iso_text)] = Field(None, description="ISO-8601 UTC start (for the SPICE sun)")
     start_after_sunrise: Seconds = Field(0.0, description="t0 of the analytic sun")
     duration: PositiveSeconds
     divisions: Annotated[int, Field(ge=1)]

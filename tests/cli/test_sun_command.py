@@ -61,3 +61,14 @@ def test_analytic_events_are_found_and_refined(capsys):
     data = run_json(capsys, ["sun", "simple-pit", "--to", "400h", "--step", "50h"])
     (event,) = data["events"]
     assert event["kind"] == "sunset" and event["t_s"] == pytest.approx((354.35 - 20.0) * 3600.0, abs=1.0)
+
+
+def test_an_unquoted_yaml_start_with_an_offset_is_read_as_utc(tmp_path, capsys):
+    from tests.sun.test_bad_input_spice import site_with
+
+    path = site_with(tmp_path, "kings-bowl", lambda d: None)
+    text = path.read_text().replace("start: '2026-07-15T13:00:00Z'", "start: 2026-07-15 07:00:00-06:00")
+    assert "start: 2026-07-15 07:00:00-06:00" in text
+    path.write_text(text)
+    data = run_json(capsys, ["sun", str(path), "--step", "12h"])
+    assert data["mission_start"] == "2026-07-15T13:00:00Z"
