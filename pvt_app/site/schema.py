@@ -6,6 +6,7 @@ Durations may be numbers of seconds or strings such as `2h`, `30min`, `90s`, `1.
 from __future__ import annotations
 
 import re
+from datetime import UTC, date, datetime
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
@@ -47,8 +48,19 @@ class Location(_Strict):
     elevation_m: float = 0.0
 
 
+def _iso_text(value: Any) -> Any:
+    """YAML reads an unquoted 2027-01-13T12:00:00Z as a datetime: keep it as ISO text (UTC)."""
+    if isinstance(value, datetime):
+        if value.tzinfo is not None:
+            value = value.astimezone(UTC).replace(tzinfo=None)
+        return value.isoformat() + "Z"
+    if isinstance(value, date):
+        return value.isoformat() + "T00:00:00Z"
+    return value
+
+
 class Mission(_Strict):
-    start: str | None = Field(None, description="ISO-8601 UTC start (for the SPICE sun)")
+    start: Annotated[str | None, BeforeValidator(_iso_text)] = Field(None, description="ISO-8601 UTC start (for the SPICE sun)")
     start_after_sunrise: Seconds = Field(0.0, description="t0 of the analytic sun")
     duration: PositiveSeconds
     divisions: Annotated[int, Field(ge=1)]
@@ -94,6 +106,17 @@ class GridPositions(_Strict):
 class ListPositions(_Strict):
     mode: Literal["list"]
     points: Annotated[list[Annotated[list[float], Field(min_length=2, max_length=3)]], Field(min_length=1)]
+    camera_heights_m: list[NonNeg] | None = Field(
+        None, description="per point: camera height above that ground point (an arm's reach); "
+        "replaces camera.height_m for the listed positions"
+    )
+
+    @model_validator(mode="after")
+    def _one_height_per_point(self) -> ListPositions:
+        if self.camera_heights_m is not None and len(self.camera_heights_m) != len(self.points):
+            raise ValueError(f"expected camera_heights_m to have one height per point "
+                             f"({len(self.points)}), got {len(self.camera_heights_m)}")
+        return self
 
 
 Positions = Annotated[
@@ -168,7 +191,7 @@ class Site(_Strict):
 
     @model_validator(mode="after")
     def _other_body_needs_a_day(self) -> Site:
-        if self.body == "other" and "solar_day" not in (self.sun.model_extra or {}):
+        if self.body == "other" and self.sun.model == "analytic" and "solar_day" not in (self.sun.model_extra or {}):
             raise ValueError("body 'other': expected sun.solar_day (sunrise to next sunrise)")
         return self
 
