@@ -107,17 +107,28 @@ def bad_mesh(loaded: LoadedSite, why: str) -> InputError:
 
 def fit_faces(mesh: trimesh.Trimesh, config: MeshFileConfig) -> FaceSet:
     """Voxel plane fitting over `config.samples` surface samples; faces in site order."""
-    points, face_index = trimesh.sample.sample_surface(mesh, config.samples, seed=0)
-    tri_normals = mesh.face_normals[face_index] * (-1.0 if config.flip_normals else 1.0)
+    return voxel_faces(mesh, config.voxel_m, config.min_points, config.samples,
+                       config.max_planarity, config.flip_normals)
+
+
+def voxel_faces(mesh: trimesh.Trimesh, voxel: float, min_points: int, samples: int,
+                max_planarity: float = 1.0, flip_normals: bool = False,
+                about: Array | None = None) -> FaceSet:
+    """Voxel plane fitting of any mesh: one square face of side `voxel` metres per voxel
+    holding at least `min_points` of `samples` area-weighted surface samples, ordered
+    counterclockwise from north about `about` [2] (default: the mesh centroid)."""
+    points, face_index = trimesh.sample.sample_surface(mesh, samples, seed=0)
+    tri_normals = mesh.face_normals[face_index] * (-1.0 if flip_normals else 1.0)
     origin = mesh.bounds.mean(axis=0)
-    keys, inverse, counts = voxel_groups(points, origin, config.voxel_m)
+    keys, inverse, counts = voxel_groups(points, origin, voxel)
     centroid, normal, planarity = fit_planes(points, inverse, counts)
     normal = orient(normal, group_mean(tri_normals, inverse, counts))
-    keep = (counts >= config.min_points) & (planarity <= config.max_planarity)
+    keep = (counts >= min_points) & (planarity <= max_planarity)
     keys, centroid, normal, planarity = keys[keep], centroid[keep], normal[keep], planarity[keep]
-    centre = onto_surface(mesh, centroid, normal, config.voxel_m / 2)
-    order = face_order(keys, origin, config.voxel_m, centre[:, 2], mesh.centroid[:2])
-    corners = square_corners(centre[order], normal[order], config.voxel_m)
+    centre = onto_surface(mesh, centroid, normal, voxel / 2)
+    about = mesh.centroid[:2] if about is None else about
+    order = face_order(keys, origin, voxel, centre[:, 2], about)
+    corners = square_corners(centre[order], normal[order], voxel)
     return FaceSet.from_quads(corners, normal[order], planarity=planarity[order])
 
 

@@ -91,13 +91,16 @@ class CoarseModel:
     feature's footprint (a closed polygon [K, 2] in site metres, counterclockwise) that the
     rover keeps its minimum approach distance from (None: no keep-out). `rim` is the mesh's
     own top outline where it differs from the footprint (an N-gon inscribed in a circle);
-    lines of sight across the feature graze it."""
+    lines of sight across the feature graze it. `terrain` (a `pvt_app.geometry.terrain.Terrain`)
+    is the ground around the feature where the model comes from a DEM: positions are set on
+    it and paths are searched over it (A*, with the rover's slope limit)."""
 
     faces: FaceSet
     mesh: object  # trimesh.Trimesh; typed loosely so this module needs no trimesh import
     footprint: np.ndarray | None = None
     kind: str = ""
     rim: np.ndarray | None = None
+    terrain: object | None = None
 
     @property
     def sight_rim(self) -> np.ndarray | None:

@@ -114,6 +114,12 @@ class Rover(_Strict):
     path_edges: list[tuple[Index, Index, NonNeg]] | None = Field(
         None, description="hand-measured edges (position, position, metres); replaces straight legs"
     )
+    max_slope_deg: Annotated[float, Field(gt=0.0, lt=90.0)] | None = Field(
+        None, description="steepest ground the rover drives on (paths over a DEM terrain)"
+    )
+    keep_out: list[Annotated[list[tuple[float, float]], Field(min_length=3)]] | None = Field(
+        None, description="polygons [[x, y], ...] in site metres that paths must not enter"
+    )
 
 
 class Camera(_Strict):

@@ -3,7 +3,9 @@
 Straight legs that keep the minimum approach distance from the feature edge: a visibility
 graph over the positions and the corners of the keep-out polygon (the footprint grown by
 the minimum approach distance), solved all-pairs with networkx. Hand-measured edges, when
-a site gives them, replace the straight legs.
+a site gives them, replace the straight legs. The site's `rover.keep_out` polygons are
+kept out of like the footprint. Over a DEM terrain, paths are A* searches instead
+(`pvt_app.world.terrain_paths`).
 """
 
 from __future__ import annotations
@@ -48,19 +50,21 @@ def segments_clear(a: np.ndarray, b: np.ndarray, poly: np.ndarray) -> np.ndarray
     return ~crossing.any(axis=1) & ~mid_inside
 
 
-def path_graph(points: np.ndarray, keep_out: np.ndarray | None) -> nx.Graph:
-    """Nodes 0..L-1 are positions; further nodes are keep-out corners. Edge weight: metres."""
+def path_graph(points: np.ndarray, keep_out: np.ndarray | list[np.ndarray] | None) -> nx.Graph:
+    """Nodes 0..L-1 are positions; further nodes are keep-out corners (of one polygon, or of
+    each of a list). Edge weight: metres."""
     g = nx.Graph()
     xy = points[:, :2]
-    nodes = xy if keep_out is None else np.vstack([xy, keep_out * 1.0 + _corner_push(keep_out)])
+    polygons = [] if keep_out is None else [keep_out] if isinstance(keep_out, np.ndarray) else list(keep_out)
+    nodes = np.vstack([xy, *(poly * 1.0 + _corner_push(poly) for poly in polygons)])
     for i, p in enumerate(nodes):
         g.add_node(i, xy=tuple(p))
     i, j = np.triu_indices(len(nodes), k=1)
-    ok = np.ones(len(i), bool) if keep_out is None else np.zeros(len(i), bool)
-    if keep_out is not None:
+    ok = np.ones(len(i), bool)
+    for poly in polygons:
         for lo in range(0, len(i), 20000):
             sl = slice(lo, lo + 20000)
-            ok[sl] = segments_clear(nodes[i[sl]], nodes[j[sl]], keep_out)
+            ok[sl] &= segments_clear(nodes[i[sl]], nodes[j[sl]], poly)
     lengths = np.linalg.norm(nodes[i] - nodes[j], axis=1)
     g.add_weighted_edges_from(zip(i[ok].tolist(), j[ok].tolist(), lengths[ok].tolist()))
     return g

@@ -78,6 +78,7 @@ def world_text(world: World, inst: Instance) -> str:
     lines = [
         f"site        {site.name} ({site.body}, {abs(lat):.2f}° {'N' if lat >= 0 else 'S'}, {abs(lon):.2f}° {'E' if lon >= 0 else 'W'})",
         f"faces       {len(faces)} ({world.model.kind}: {shape})",
+        *planarity_lines(faces),
         f"positions   {len(world.positions)}",
         f"divisions   {world.n_divisions} × {hours:.2f} h",
         f"J_max       {j_max(inst):g}   (achievable ignoring routing: {achievable_max(inst):g})",
@@ -141,3 +142,21 @@ def _ranges(idx: np.ndarray) -> str:
     parts.append(f"{start}" if start == prev else f"{start}–{prev}")
     text = ", ".join(parts)
     return text if len(text) < 80 else text[:77] + "..."
+
+
+#: Faces less planar than this are listed by `pvt world`.
+LOW_PLANARITY = 0.1
+
+
+def planarity_lines(faces) -> list[str]:  # type: ignore[no-untyped-def]
+    """For fitted faces: the planarity (smallest / middle eigenvalue of the points a face was
+    fitted to, 0 = flat) in summary, and the faces above LOW_PLANARITY; per face in --json."""
+    p = faces.planarity
+    if not np.isfinite(p).any():
+        return []
+    worst = int(np.nanargmax(p))
+    line = (f"planarity   median {np.nanmedian(p):.3f}, largest {p[worst]:.3f} (face {worst}); "
+            "smallest / middle eigenvalue, 0 = flat")
+    rough = np.flatnonzero(p > LOW_PLANARITY)
+    extra = [f"            {len(rough)} face(s) above {LOW_PLANARITY:g}: {_ranges(rough)}"] if len(rough) else []
+    return [line, *extra]

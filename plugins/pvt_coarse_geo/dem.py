@@ -1,0 +1,191 @@
+"""`dem`: a coarse model from a digital elevation model trimmed around the feature (thesis
+§6.1, Fig. 6.1), meshed with trimesh and cut into planar faces (§6.2) by voxel plane
+fitting or by point picking.
+
+The site frame has its origin at the feature centre (`centre_px`, default the grid centre,
+or the site `location` for a geographic GeoTIFF) at rim level: the median elevation on the
+edge of the trim disc. The feature is the connected region around the centre lying more than
+`edge_m` below rim level (a pit) or above it (a mound, a rock); its outline is the footprint
+the rover keeps `rover.min_approach_m` from. The whole grid becomes the model's terrain,
+on which rover positions are set and paths searched.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+import trimesh
+from pvt_coarse_basic.meshfile import voxel_faces
+from pydantic import BaseModel, ConfigDict, Field
+
+from pvt_app.errors import InputError
+from pvt_app.geometry.faces import CoarseModel, FaceSet
+from pvt_app.geometry.terrain import Terrain
+from pvt_app.site.loader import LoadedSite
+from pvt_coarse_geo.picking import picked_faces
+from pvt_coarse_geo.rasters import Raster, RasterProblem, read_raster
+
+Positive = Annotated[float, Field(gt=0.0)]
+
+
+class DemConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    path: str = Field(description="GeoTIFF or .npy elevation grid, relative to the site file's folder")
+    spacing_m: Positive | None = Field(None, description="sample spacing; required for .npy")
+    nodata: float | None = Field(None, description="elevation value that marks a hole")
+    centre_px: tuple[float, float] | None = Field(None, description="[row, col] of the feature centre")
+    trim_radius_m: Positive | None = Field(None, description="radius of the trimmed coarse model")
+    min_relief_m: Positive = 2.0
+    edge_m: Positive = 1.0
+    face_method: Literal["voxel", "point-picking"] = "voxel"
+    face_m: Positive
+    min_points: Annotated[int, Field(ge=3)] = 20
+    samples: Annotated[int, Field(ge=100)] = 20000
+    max_planarity: Annotated[float, Field(gt=0.0, le=1.0)] = 1.0
+    seed: int = 0
+    feature_faces_only: bool = True
+
+
+class DemModel:
+    name = "dem"
+    config = DemConfig
+
+    def build(self, config: DemConfig, loaded: LoadedSite) -> CoarseModel:  # type: ignore[override]
+        source = str(loaded.path)
+        raster = load_raster(config, loaded)
+        centre = feature_centre(config, raster, loaded)
+        terrain = site_terrain(config, raster, centre, source)
+        mesh = trimmed_mesh(terrain, trim_radius(config, raster))
+        footprint = feature_outline(terrain, config, trim_radius(config, raster), source)
+        faces = dem_faces(mesh, config, footprint)
+        if len(faces) == 0:
+            raise InputError(source, "coarse_model.face_m",
+                             f"expected at least one face with min_points = {config.min_points} samples; "
+                             f"try a larger face_m or more samples (got face_m = {config.face_m:g})")
+        kind = f"dem {config.face_method}"
+        return CoarseModel(faces, mesh, footprint=footprint, kind=kind, terrain=terrain)
+
+
+def load_raster(config: DemConfig, loaded: LoadedSite) -> Raster:
+    path = Path(config.path)
+    path = path if path.is_absolute() else loaded.base_dir / path
+    site = loaded.site
+    try:
+        return read_raster(path, config.spacing_m, config.nodata, site.location.lat_deg, site.body)
+    except RasterProblem as problem:
+        raise InputError(str(loaded.path), "coarse_model.path", str(problem)) from None
+
+
+def feature_centre(config: DemConfig, raster: Raster, loaded: LoadedSite) -> tuple[float, float]:
+    """(row, col) of the feature centre, fractional."""
+    rows, cols = raster.heights.shape
+    if config.centre_px is not None:
+        r, c = config.centre_px
+        key = "coarse_model.centre_px"
+    elif raster.geographic_origin is not None and raster.step_deg is not None:
+        (lat0, lon0), (dlat, dlon) = raster.geographic_origin, raster.step_deg
+        loc = loaded.site.location
+        r, c = (lat0 - loc.lat_deg) / dlat, ((loc.lon_deg - lon0 + 180.0) % 360.0 - 180.0) / dlon
+        key = "location"
+    else:
+        return (rows - 1) / 2, (cols - 1) / 2
+    if not (0 <= r <= rows - 1 and 0 <= c <= cols - 1):
+        raise InputError(str(loaded.path), key,
+                         f"expected the feature centre inside the DEM ({rows} × {cols} samples); it falls at "
+                         f"row {r:.1f}, column {c:.1f}")
+    return float(r), float(c)
+
+
+def trim_radius(config: DemConfig, raster: Raster) -> float:
+    return config.trim_radius_m or 0.4 * min(raster.heights.shape) * raster.spacing_m
+
+
+def site_terrain(config: DemConfig, raster: Raster, centre: tuple[float, float], source: str) -> Terrain:
+    """The grid in the site frame: z = elevation − rim level, origin at the centre."""
+    s = raster.spacing_m
+    r0, c0 = centre
+    base = Terrain(raster.heights, s, -c0 * s, r0 * s)
+    x, y = base.sample_xy()
+    d = np.hypot(x, y)
+    radius = trim_radius(config, raster)
+    edge = (d <= radius) & (d >= radius - 2 * s) & np.isfinite(raster.heights)
+    if not edge.any():
+        raise InputError(source, "coarse_model.trim_radius_m",
+                         f"expected the trim disc ({radius:g} m) to have DEM samples on its edge")
+    rim = float(np.median(raster.heights[edge]))
+    return Terrain(raster.heights - rim, s, base.x0, base.y0)
+
+
+def trimmed_mesh(terrain: Terrain, radius: float) -> trimesh.Trimesh:
+    """The DEM inside the trim disc as triangles wound counterclockwise from above (normals
+    out of the ground), two per grid cell whose four samples have data."""
+    x, y = terrain.sample_xy()
+    z = terrain.heights
+    rows, cols = terrain.shape
+    idx = np.arange(rows * cols).reshape(rows, cols)
+    nw, ne, sw, se = idx[:-1, :-1], idx[:-1, 1:], idx[1:, :-1], idx[1:, 1:]
+    cx = 0.5 * (x[:-1, :-1] + x[:-1, 1:])
+    cy = 0.5 * (y[:-1, :-1] + y[1:, :-1])
+    valid = np.isfinite(z)
+    keep = (np.hypot(cx, cy) <= radius) & valid[:-1, :-1] & valid[:-1, 1:] & valid[1:, :-1] & valid[1:, 1:]
+    tris = np.vstack([np.column_stack([nw[keep], sw[keep], se[keep]]),
+                      np.column_stack([nw[keep], se[keep], ne[keep]])])
+    vertices = np.column_stack([x.ravel(), y.ravel(), np.nan_to_num(z).ravel()])
+    mesh = trimesh.Trimesh(vertices, tris, process=False)
+    mesh.remove_unreferenced_vertices()
+    return mesh
+
+
+def feature_outline(terrain: Terrain, config: DemConfig, radius: float, source: str) -> np.ndarray:
+    """Counterclockwise outline [K, 2] of the feature: the connected region around the
+    centre lying more than `edge_m` below rim level (or above it, for a raised feature)."""
+    from scipy import ndimage
+
+    x, y = terrain.sample_xy()
+    z = terrain.heights
+    inside = (np.hypot(x, y) <= radius) & np.isfinite(z)
+    low, high = -float(np.nanmin(np.where(inside, z, np.nan))), float(np.nanmax(np.where(inside, z, np.nan)))
+    relief = max(low, high)
+    if relief < config.min_relief_m:
+        raise InputError(source, "coarse_model.min_relief_m",
+                         f"expected a feature inside the trim region ({radius:g} m around the centre): its relief "
+                         f"is only {relief:.2f} m from rim level, less than min_relief_m = {config.min_relief_m:g}")
+    sign = -1.0 if low >= high else 1.0
+    mask = inside & (sign * np.nan_to_num(z) > config.edge_m)
+    labels, count = ndimage.label(mask)
+    d = np.where(mask, np.hypot(x, y), np.inf)
+    label = labels.flat[int(np.argmin(d))]
+    return cells_outline(x[labels == label], y[labels == label], terrain.spacing_m)
+
+
+def cells_outline(x: np.ndarray, y: np.ndarray, spacing: float) -> np.ndarray:
+    """Counterclockwise exterior [K, 2] of the union of square cells centred at (x, y)."""
+    import shapely
+    from shapely.geometry import Polygon
+
+    h = spacing / 2
+    union = shapely.union_all(shapely.box(x - h, y - h, x + h, y + h))
+    if union.geom_type == "MultiPolygon":
+        union = max(union.geoms, key=lambda g: g.area)
+    poly = Polygon(union.exterior).simplify(h, preserve_topology=True)
+    ring = shapely.geometry.polygon.orient(poly, 1.0).exterior
+    return np.asarray(ring.coords)[:-1, :2]
+
+
+def dem_faces(mesh: trimesh.Trimesh, config: DemConfig, footprint: np.ndarray) -> FaceSet:
+    about = footprint.mean(axis=0)
+    if config.face_method == "voxel":
+        faces = voxel_faces(mesh, config.face_m, config.min_points, config.samples, config.max_planarity, about=about)
+    else:
+        faces = picked_faces(mesh, config.face_m, config.min_points, config.samples, config.max_planarity,
+                             config.seed, about)
+    if not config.feature_faces_only:
+        return faces
+    from shapely import contains_xy
+    from shapely.geometry import Polygon
+
+    near = Polygon(footprint).buffer(config.face_m)
+    keep = contains_xy(near, faces.center[:, 0], faces.center[:, 1])
+    return FaceSet.from_quads(faces.corners[keep], faces.normal[keep], planarity=faces.planarity[keep])
