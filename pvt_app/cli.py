@@ -260,6 +260,12 @@ def cmd_export_pddl(args: argparse.Namespace) -> int:
     return run(args)
 
 
+def cmd_site_new(args: argparse.Namespace) -> int:
+    from pvt_coarse_geo.site_new import cmd_site_new as run
+
+    return run(args)
+
+
 def cmd_bench_optw(args: argparse.Namespace) -> int:
     from pvt_app.bench.optw import cmd_bench_optw as run
 
@@ -349,6 +355,19 @@ def build_parser() -> argparse.ArgumentParser:
     from pvt_app.bench.optw import add_bench_optw_arguments
 
     add_bench_optw_arguments(bo)
+
+    site = add("site", lambda a: (site.print_help(), 2)[1], "make site files")
+    ssub = site.add_subparsers(dest="site_command", metavar="SITE_COMMAND")
+    sn = ssub.add_parser("new", help="write a commented site file for a lat/lon outline or a DEM",
+                         description="write a commented, valid site file for a feature given by a lat/lon outline "
+                                     "(KML or GeoJSON) or a DEM; `pvt world FILE` then builds it")
+    sn.set_defaults(func=cmd_site_new)
+    try:
+        from pvt_coarse_geo.site_new import add_site_new_arguments
+    except ImportError:  # the geographic plugin is optional; say so when the command is used
+        sn.add_argument("rest", nargs="*")
+    else:
+        add_site_new_arguments(sn)
     return p
 
 
