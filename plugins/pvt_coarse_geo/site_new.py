@@ -194,7 +194,7 @@ def _dem_spacing(spec: NewSite) -> float:
     try:
         return read_raster(spec.dem, None, None, spec.lat, spec.body).spacing_m
     except RasterProblem as problem:
-        raise InputError("command line", "--dem", str(problem)) from None
+        raise InputError("command line", "--dem", str(problem).replace("coarse_model.spacing_m", "--spacing M")) from None
 
 
 def _positions(spec: NewSite) -> list[str]:

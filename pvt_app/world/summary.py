@@ -80,6 +80,7 @@ def world_text(world: World, inst: Instance) -> str:
         f"faces       {len(faces)} ({world.model.kind}: {shape})",
         *planarity_lines(faces),
         f"positions   {len(world.positions)}",
+        *terrain_path_lines(world),
         f"divisions   {world.n_divisions} × {hours:.2f} h",
         f"J_max       {j_max(inst):g}   (achievable ignoring routing: {achievable_max(inst):g})",
         f"largest illumination-angle change within a division: {world.max_illumination_change_deg:.1f}°"
@@ -160,3 +161,18 @@ def planarity_lines(faces) -> list[str]:  # type: ignore[no-untyped-def]
     rough = np.flatnonzero(p > LOW_PLANARITY)
     extra = [f"            {len(rough)} face(s) above {LOW_PLANARITY:g}: {_ranges(rough)}"] if len(rough) else []
     return [line, *extra]
+
+
+def terrain_path_lines(world: World) -> list[str]:
+    """How paths were found, for a world whose coarse model has a DEM terrain."""
+    terrain = getattr(world.model, "terrain", None)
+    if terrain is None:
+        return []
+    rover = world.site.rover
+    rows, cols = terrain.heights.shape
+    limit = f"slope limit {rover.max_slope_deg:g}°" if rover.max_slope_deg is not None else "no slope limit"
+    zones = len(rover.keep_out or [])
+    off = ~np.eye(len(world.dist), dtype=bool)
+    unreachable = int(np.isinf(world.dist[off]).sum() // 2)
+    how = "hand-measured edges" if rover.path_edges else f"A* over the DEM ({rows} × {cols} samples at {terrain.spacing_m:g} m)"
+    return [f"paths       {how}, {limit}, {zones} keep-out zone(s); {unreachable} position pair(s) unreachable"]

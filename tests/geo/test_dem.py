@@ -138,3 +138,11 @@ def test_a_geographic_geotiff_is_centred_on_the_site_location(tmp_path):
     assert footprint[:, 0].min() == pytest.approx(-RADIUS, abs=1.5)
     assert footprint[:, 1].min() == pytest.approx(-RADIUS, abs=1.5)
     assert footprint[:, 1].max() == pytest.approx(RADIUS, abs=1.5)
+
+
+def test_a_position_off_the_dem_is_an_error(tmp_path):
+    np.save(tmp_path / "pit.npy", pit_with_ramp())
+    coarse = {"type": "dem", "path": "pit.npy", "spacing_m": 1.0, "trim_radius_m": 26, "face_m": 3}
+    site = write_site(tmp_path, coarse, positions={"mode": "ring", "count": 8, "distance_from_edge_m": 40})
+    with pytest.raises(InputError, match=r"positions \(position 0\): .* is off the DEM"):
+        build_world(load_site(site))
