@@ -154,6 +154,9 @@ def feature_outline(terrain: Terrain, config: DemConfig, radius: float, source: 
                          f"is only {relief:.2f} m from rim level, less than min_relief_m = {config.min_relief_m:g}")
     sign = -1.0 if low >= high else 1.0
     mask = inside & (sign * np.nan_to_num(z) > config.edge_m)
+    if not mask.any():
+        raise InputError(source, "coarse_model.edge_m",
+                         f"expected edge_m below the feature's relief ({relief:.2f} m), got {config.edge_m:g}")
     labels, count = ndimage.label(mask)
     d = np.where(mask, np.hypot(x, y), np.inf)
     label = labels.flat[int(np.argmin(d))]

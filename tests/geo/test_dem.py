@@ -146,3 +146,9 @@ def test_a_position_off_the_dem_is_an_error(tmp_path):
     site = write_site(tmp_path, coarse, positions={"mode": "ring", "count": 8, "distance_from_edge_m": 40})
     with pytest.raises(InputError, match=r"positions \(position 0\): .* is off the DEM"):
         build_world(load_site(site))
+
+
+def test_an_edge_deeper_than_the_feature_is_an_error(tmp_path):
+    site = dem_site(tmp_path, pit_with_ramp(), edge_m=50)
+    with pytest.raises(InputError, match="coarse_model.edge_m: expected edge_m below the feature's relief"):
+        build_world(load_site(site))

@@ -166,3 +166,12 @@ def test_synthesized_positions_are_refused_for_a_raised_outline(tmp_path):
                       positions={"mode": "synthesize"})
     with pytest.raises(InputError, match="positions.mode"):
         build_world(load_site(site))
+
+
+def test_the_kings_bowl_geo_site_has_the_published_size():
+    world = build_world(load_site("kings-bowl-geo"))
+    rim = world.model.footprint
+    assert np.ptp(rim[:, 1]) == pytest.approx(76, abs=4) and np.ptp(rim[:, 0]) == pytest.approx(30, abs=3)
+    assert world.faces.corners[:, :, 2].min() == pytest.approx(-30.0)
+    assert abs(rim.mean(axis=0)).max() < 3  # the location is the pit's centre
+    assert world.visible.any(axis=0).sum() > len(world.faces) / 2
