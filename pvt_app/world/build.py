@@ -19,9 +19,9 @@ from pvt_app.world.illumination import (
     largest_change_within_division,
     lit_faces,
 )
-from pvt_app.world.paths import all_pairs_distances, edges_graph, grow_polygon, path_graph
-from pvt_app.world.positions import polygon_contains, rover_positions
-from pvt_app.world.terrain_paths import astar_distances, terrain_graph
+from pvt_app.world.paths import rover_paths
+from pvt_app.world.positions import rover_positions
+from pvt_app.world.terrain_paths import on_terrain
 from pvt_app.world.visibility import visible_faces
 
 SAMPLES_PER_DIVISION = 5
@@ -123,45 +123,3 @@ def _check_rover_indices(site, n: int, source: str) -> None:  # type: ignore[no-
         if a >= n or b >= n:
             raise InputError(source, f"rover.path_edges[{i}]", f"expected position indices < {n}")
 
-
-def rover_paths(site, model: CoarseModel, positions: np.ndarray, source: str) -> tuple[nx.Graph, np.ndarray]:  # type: ignore[no-untyped-def]
-    """The path graph and dist [L, L]: hand-measured edges, else A* over the model's
-    terrain (a DEM), else straight legs around the keep-out polygons."""
-    rover = site.rover
-    zones = [np.asarray(z, float) for z in rover.keep_out or []]
-    _check_keep_out(zones, positions, source)
-    if rover.path_edges:
-        graph = edges_graph(len(positions), rover.path_edges)
-        return graph, all_pairs_distances(graph, len(positions))
-    footprint = [] if model.footprint is None else [grow_polygon(model.footprint, rover.min_approach_m)]
-    if isinstance(model.terrain, Terrain):
-        graph = terrain_graph(positions, model.terrain, rover.max_slope_deg, footprint + zones)
-        return graph, astar_distances(graph, len(positions))
-    if rover.max_slope_deg is not None:
-        raise InputError(source, "rover.max_slope_deg",
-                         "expected a terrain to apply the slope limit to: a DEM coarse model (coarse_model.type: dem)")
-    graph = path_graph(positions, footprint + zones)
-    return graph, all_pairs_distances(graph, len(positions))
-
-
-def _check_keep_out(zones: list[np.ndarray], positions: np.ndarray, source: str) -> None:
-    for k, zone in enumerate(zones):
-        area = 0.5 * abs(float(np.dot(zone[:, 0], np.roll(zone[:, 1], -1)) - np.dot(np.roll(zone[:, 0], -1), zone[:, 1])))
-        if area < 1e-9:
-            raise InputError(source, f"rover.keep_out[{k}]", "expected a polygon enclosing a non-zero area")
-        inside = np.flatnonzero(polygon_contains(zone, positions[:, :2]))
-        if len(inside):
-            raise InputError(source, f"rover.keep_out[{k}]",
-                             f"position {int(inside[0])} lies inside this keep-out zone; move the zone or the position")
-
-
-def on_terrain(positions: np.ndarray, terrain: Terrain, source: str) -> np.ndarray:
-    """Positions [L, 3] set down on the terrain (z = its height there)."""
-    z = terrain.height_at(positions[:, :2])
-    off = np.flatnonzero(~np.isfinite(z))
-    if len(off):
-        i = int(off[0])
-        raise InputError(source, f"positions (position {i})",
-                         f"at ({positions[i, 0]:.1f}, {positions[i, 1]:.1f}) m is off the DEM or on a hole in it; "
-                         "expected every position on the terrain")
-    return np.column_stack([positions[:, :2], z])

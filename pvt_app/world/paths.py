@@ -13,7 +13,12 @@ from __future__ import annotations
 import networkx as nx
 import numpy as np
 
+from pvt_app.errors import InputError
+from pvt_app.geometry.faces import CoarseModel
+from pvt_app.geometry.terrain import Terrain
+from pvt_app.site.schema import Site
 from pvt_app.world.positions import polygon_contains
+from pvt_app.world.terrain_paths import astar_distances, terrain_graph
 
 _SLACK = 1e-6
 
@@ -89,3 +94,35 @@ def all_pairs_distances(g: nx.Graph, n_positions: int) -> np.ndarray:
     """[L, L] shortest path lengths between positions; inf = unreachable."""
     full = nx.floyd_warshall_numpy(g, nodelist=list(range(g.number_of_nodes())), weight="weight")
     return np.asarray(full)[:n_positions, :n_positions]
+
+
+def rover_paths(site: Site, model: CoarseModel, positions: np.ndarray, source: str) -> tuple[nx.Graph, np.ndarray]:
+    """The path graph and dist [L, L]: hand-measured edges, else A* over the model's
+    terrain (a DEM), else straight legs around the keep-out polygons."""
+    rover = site.rover
+    zones = [np.asarray(z, float) for z in rover.keep_out or []]
+    _check_keep_out(zones, positions, source)
+    if rover.path_edges:
+        graph = edges_graph(len(positions), rover.path_edges)
+        return graph, all_pairs_distances(graph, len(positions))
+    footprint = [] if model.footprint is None else [grow_polygon(model.footprint, rover.min_approach_m)]
+    if isinstance(model.terrain, Terrain):
+        graph = terrain_graph(positions, model.terrain, rover.max_slope_deg, footprint + zones)
+        return graph, astar_distances(graph, len(positions))
+    if rover.max_slope_deg is not None:
+        raise InputError(source, "rover.max_slope_deg",
+                         "expected a terrain to apply the slope limit to: a DEM coarse model (coarse_model.type: dem)")
+    graph = path_graph(positions, footprint + zones)
+    return graph, all_pairs_distances(graph, len(positions))
+
+
+def _check_keep_out(zones: list[np.ndarray], positions: np.ndarray, source: str) -> None:
+    for k, zone in enumerate(zones):
+        area = 0.5 * abs(float(np.dot(zone[:, 0], np.roll(zone[:, 1], -1)) - np.dot(np.roll(zone[:, 0], -1), zone[:, 1])))
+        if area < 1e-9:
+            raise InputError(source, f"rover.keep_out[{k}]", "expected a polygon enclosing a non-zero area")
+        inside = np.flatnonzero(polygon_contains(zone, positions[:, :2]))
+        if len(inside):
+            raise InputError(source, f"rover.keep_out[{k}]",
+                             f"position {int(inside[0])} lies inside this keep-out zone; move the zone or the position")
+

@@ -18,6 +18,7 @@ import math
 import networkx as nx
 import numpy as np
 
+from pvt_app.errors import InputError
 from pvt_app.geometry.terrain import Terrain
 from pvt_app.world.positions import polygon_contains
 
@@ -95,3 +96,15 @@ def astar_distances(g: nx.Graph, n_positions: int) -> np.ndarray:
             if piece[i] == piece[j]:
                 dist[i, j] = dist[j, i] = nx.astar_path_length(g, i, j, heuristic=straight_line, weight="weight")
     return dist
+
+
+def on_terrain(positions: np.ndarray, terrain: Terrain, source: str) -> np.ndarray:
+    """Positions [L, 3] set down on the terrain (z = its height there)."""
+    z = terrain.height_at(positions[:, :2])
+    off = np.flatnonzero(~np.isfinite(z))
+    if len(off):
+        i = int(off[0])
+        raise InputError(source, f"positions (position {i})",
+                         f"at ({positions[i, 0]:.1f}, {positions[i, 1]:.1f}) m is off the DEM or on a hole in it; "
+                         "expected every position on the terrain")
+    return np.column_stack([positions[:, :2], z])
