@@ -152,3 +152,22 @@ def test_an_edge_deeper_than_the_feature_is_an_error(tmp_path):
     site = dem_site(tmp_path, pit_with_ramp(), edge_m=50)
     with pytest.raises(InputError, match="coarse_model.edge_m: expected edge_m below the feature's relief"):
         build_world(load_site(site))
+
+
+def test_no_data_samples_are_holes_in_the_mesh_and_the_terrain(tmp_path):
+    grid = pit_with_ramp()
+    grid[12:17, 36:45] = -9999.0  # a patch without data north of the pit, inside the trim disc
+    tags = [(33550, 12, 3, (1.0, 1.0, 0.0), True), (42113, 2, 0, "-9999", True)]
+    tifffile.imwrite(tmp_path / "holes.tif", grid, extratags=tags)
+    tifffile.imwrite(tmp_path / "whole.tif", pit_with_ramp(), extratags=tags)
+    ring = {"mode": "ring", "count": 8, "distance_from_edge_m": 4}
+    coarse = {"type": "dem", "trim_radius_m": 26, "face_m": 3}
+    holed = build_world(load_site(write_site(tmp_path, {**coarse, "path": "holes.tif"}, positions=ring)))
+    whole = build_world(load_site(write_site(tmp_path, {**coarse, "path": "whole.tif"}, positions=ring)))
+    heights = holed.model.terrain.heights
+    assert np.isnan(heights[12:17, 36:45]).all() and np.isfinite(heights).sum() == heights.size - 45
+    v = np.asarray(holed.model.mesh.vertices)
+    in_patch = (np.abs(v[:, 0]) <= 4) & (v[:, 1] >= 24) & (v[:, 1] <= 28)  # columns 36–44, rows 12–16
+    assert not in_patch.any() and v[:, 2].min() > -20
+    assert len(holed.model.mesh.faces) < len(whole.model.mesh.faces)
+    assert np.isfinite(holed.dist).all()  # the rover drives round the hole
