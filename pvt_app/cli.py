@@ -352,6 +352,10 @@ def _draw_view(viewer, args: argparse.Namespace, inst, plan, score) -> None:  # 
         viewer.show_plan(plan, colour_faces=False)
         if args.step is not None:
             viewer.show_stop(plan, args.step)
+def cmd_site_new(args: argparse.Namespace) -> int:
+    from pvt_coarse_geo.site_new import cmd_site_new as run
+
+    return run(args)
 
 
 def cmd_bench_optw(args: argparse.Namespace) -> int:
@@ -477,6 +481,18 @@ def build_parser() -> argparse.ArgumentParser:
     from pvt_app.suncmd import add_sun_arguments
 
     add_sun_arguments(add("sun", cmd_sun, "the sun's azimuth/elevation over a window, with sunrise and sunset"))
+    site = add("site", lambda a: (site.print_help(), 2)[1], "make site files")
+    ssub = site.add_subparsers(dest="site_command", metavar="SITE_COMMAND")
+    sn = ssub.add_parser("new", help="write a commented site file for a lat/lon outline or a DEM",
+                         description="write a commented, valid site file for a feature given by a lat/lon outline "
+                                     "(KML or GeoJSON) or a DEM; `pvt world FILE` then builds it")
+    sn.set_defaults(func=cmd_site_new)
+    try:
+        from pvt_coarse_geo.site_new import add_site_new_arguments
+    except ImportError:  # the geographic plugin is optional; say so when the command is used
+        sn.add_argument("rest", nargs="*")
+    else:
+        add_site_new_arguments(sn)
     return p
 
 

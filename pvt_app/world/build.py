@@ -12,14 +12,16 @@ import numpy as np
 from pvt_app.errors import InputError
 from pvt_app.geometry.faces import CoarseModel, FaceSet
 from pvt_app.geometry.rays import RayCaster
+from pvt_app.geometry.terrain import Terrain
 from pvt_app.site.loader import LoadedSite
 from pvt_app.world.illumination import (
     illumination_angles,
     largest_change_within_division,
     lit_faces,
 )
-from pvt_app.world.paths import all_pairs_distances, edges_graph, grow_polygon, path_graph
+from pvt_app.world.paths import rover_paths
 from pvt_app.world.positions import camera_heights, rover_positions
+from pvt_app.world.terrain_paths import on_terrain
 from pvt_app.world.visibility import visible_faces
 
 SAMPLES_PER_DIVISION = 5
@@ -86,20 +88,15 @@ def build_world(loaded: LoadedSite) -> World:
     t_sun = time.perf_counter()
 
     positions = rover_positions(site, model, source)
+    if isinstance(model.terrain, Terrain):
+        positions = on_terrain(positions, model.terrain, source)
     _check_rover_indices(site, len(positions), source)
     cameras = positions.copy()
     cameras[:, 2] += camera_heights(site, len(positions))
     visible, view, view_xy, ranges = visible_faces(cameras, faces, site.camera, rays)
     t_vis = time.perf_counter()
 
-    if site.rover.path_edges:
-        graph = edges_graph(len(positions), site.rover.path_edges)
-    else:
-        keep_out = None
-        if model.footprint is not None:
-            keep_out = grow_polygon(model.footprint, site.rover.min_approach_m)
-        graph = path_graph(positions, keep_out)
-    dist = all_pairs_distances(graph, len(positions))
+    graph, dist = rover_paths(site, model, positions, source)
     t_paths = time.perf_counter()
 
     stats = {
@@ -126,3 +123,4 @@ def _check_rover_indices(site, n: int, source: str) -> None:  # type: ignore[no-
     for i, (a, b, _) in enumerate(site.rover.path_edges or []):
         if a >= n or b >= n:
             raise InputError(source, f"rover.path_edges[{i}]", f"expected position indices < {n}")
+

@@ -250,4 +250,4 @@ def test_out_of_time_before_any_solution_returns_the_warm_start(monkeypatch):
     assert exact.plan.meta["status"] == "UNKNOWN"
     assert exact.plan.meta["plan_from"].startswith("warm start")
     assert greedy.score.J > 0
-    assert exact.score.feasible and exact.score.J == pytest.approx(greedy.score.J)
+    assert exact.score.feasible and pytest.approx(greedy.score.J) == exact.score.J
