@@ -266,6 +266,22 @@ def cmd_bench_optw(args: argparse.Namespace) -> int:
     return run(args)
 
 
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from pvt_app.rover.execute import parse_pixels, simulate
+
+    options: dict[str, Any] = {}
+    for name in ("truth", "fault", "workers"):
+        value = getattr(args, name)
+        if value is not None:
+            options[name] = value
+    outcome = simulate(args.plan, args.site, args.output, driver_name=args.driver, seed=args.seed,
+                       pixels=parse_pixels(args.pixels), options=options, overwrite=args.overwrite,
+                       progress=None if args.quiet else (lambda line: print(line, file=sys.stderr)))
+    faults = "".join(f"\n  fault: {f['kind']} at stop {f['stop']}: {f['message']}" for f in outcome.faults)
+    print(f"{outcome.status}: {outcome.images} of {outcome.planned_images} images in {outcome.run_dir}{faults}")
+    return 0
+
+
 # ---------------------------------------------------------------------------------------
 
 
@@ -349,6 +365,19 @@ def build_parser() -> argparse.ArgumentParser:
     from pvt_app.bench.optw import add_bench_optw_arguments
 
     add_bench_optw_arguments(bo)
+
+    sp = add("simulate", cmd_simulate, "execute a plan with a rover driver (default: the simulated rover)")
+    sp.add_argument("plan", help="plan JSON (pvt-plan/1) made for the site's instance")
+    sp.add_argument("--site", default=DEFAULT_SITE, help=f"site file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("-o", "--output", required=True, help="run folder to write (empty or new)")
+    sp.add_argument("--seed", type=int, default=0, help="truth terrain and sensor noise seed")
+    sp.add_argument("--pixels", help="WIDTHxHEIGHT instead of the site camera's (same fields of view)")
+    sp.add_argument("--truth", help="a truth mesh file (site metres) instead of the generated terrain")
+    sp.add_argument("--fault", help="inject a fault: drive@K or image@K (K a 0-based stop index)")
+    sp.add_argument("--workers", type=int, help="render processes (default 2)")
+    sp.add_argument("--driver", default="sim", help="rover driver (default sim)")
+    sp.add_argument("--overwrite", action="store_true", help="replace a previous run in the folder")
+    sp.add_argument("-q", "--quiet", action="store_true", help="no per-image progress lines")
     return p
 
 

@@ -17,6 +17,7 @@ if TYPE_CHECKING:
     from pvt_app.geometry.faces import CoarseModel
     from pvt_app.optwind.instance import Instance
     from pvt_app.optwind.plan import Plan, Stop
+    from pvt_app.rover.types import Arrival, Capture, DriverStatus, Leg, RoverMission, View
     from pvt_app.site.loader import LoadedSite
     from pvt_app.site.schema import Site
 
@@ -81,15 +82,44 @@ class PlannerPlugin(Protocol):
 
 
 @runtime_checkable
-class RoverDriverPlugin(Protocol):
-    name: str
+class RoverDriver(Protocol):
+    """One run of a rover (simulated or real), opened by `RoverDriverPlugin.open`.
 
-    def drive(self, leg: dict[str, Any]) -> dict[str, Any]:
-        """Drive one leg; return the arrival (time, pose) or a fault."""
+    The executor calls `drive` once per plan stop, then `capture` once per planned picture
+    there, in plan order; either may raise `pvt_app.rover.types.RoverFault`. A drive fault
+    ends the run; an image fault loses that picture and the run goes on. `close` is always
+    called at the end."""
+
+    def describe(self) -> dict[str, Any]:
+        """Extra keys for the run's run.json (e.g. `truth`)."""
         ...
 
-    def capture(self, view: dict[str, Any]) -> dict[str, Any]:
-        """Take one picture; return image path, pose and timestamp, or a fault."""
+    def drive(self, leg: Leg) -> Arrival:
+        """Drive one leg; return when and where the rover stopped."""
+        ...
+
+    def capture(self, view: View) -> Capture:
+        """Point the camera at the view's target and take the picture (waiting for the
+        view's `not_before_s`); return the pixels, the true pose and the time."""
+        ...
+
+    def status(self) -> DriverStatus:
+        """State, clock, position, pictures taken and the last fault."""
+        ...
+
+    def close(self) -> None:
+        """End the run (stop worker processes, park the rover)."""
+        ...
+
+
+@runtime_checkable
+class RoverDriverPlugin(Protocol):
+    name: str
+    description: str
+    options: tuple[Option, ...]
+
+    def open(self, mission: RoverMission) -> RoverDriver:
+        """Start a run of `mission` (world, instance, plan, schedule, camera, seed, options)."""
         ...
 
 

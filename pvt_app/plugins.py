@@ -24,7 +24,7 @@ GROUP = "pvt_app"
 #: checkout); installed, they are also declared as entry points like any third party.
 DEFAULT_PLUGINS = (
     "pvt_coarse_basic", "pvt_sun_analytic", "pvt_planner_greedy", "pvt_planner_tointrep",
-    "pvt_planner_exact", "pvt_planner_ils", "pvt_planner_pddl",
+    "pvt_planner_exact", "pvt_planner_ils", "pvt_planner_pddl", "pvt_rover_sim",
 )
 KINDS = {
     "coarse_models": ("coarse model", "pvt_register_coarse_models"),

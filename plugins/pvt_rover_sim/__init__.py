@@ -1,0 +1,14 @@
+"""The simulated rover driver `sim`: a truth terrain the planner never sees, driven on the
+plan's schedule and photographed by ray casting (DESIGN §8)."""
+
+from __future__ import annotations
+
+from pvt_app.hookspecs import hookimpl
+from pvt_app.interfaces import Register, RoverDriverPlugin
+
+
+@hookimpl
+def pvt_register_rover_drivers(register: Register[RoverDriverPlugin]) -> None:
+    from pvt_rover_sim.driver import SimRover
+
+    register(SimRover())

@@ -1,0 +1,164 @@
+"""The simulated rover: drives on the planner's schedule and renders the truth terrain.
+
+Clock: a leg of d metres takes d / v_eff (v_eff = min(speed, D_div/Δ), as the schedule
+rules say); the rover waits for a view's planned start; each picture takes the service
+time. So capture times equal `score_plan`'s image start times. The sun for a picture is the
+site's sun model evaluated at the exact capture time (not the division centre the planner
+used).
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pvt_app.errors import InputError
+from pvt_app.interfaces import Option
+from pvt_app.rover.camera import look_at
+from pvt_app.rover.types import (
+    Arrival,
+    Capture,
+    DriverStatus,
+    Fault,
+    Leg,
+    RoverFault,
+    RoverMission,
+    View,
+    mat3,
+    vec3,
+)
+from pvt_rover_sim.render import Renderer, Shading
+from pvt_rover_sim.truth import TruthSpec, TruthTerrain, truth_terrain, user_truth
+
+FAULT_PATTERN = re.compile(r"^(drive|image)@(\d+)$")
+
+
+def parse_fault(text: str | None) -> tuple[str, int] | None:
+    """'drive@K' or 'image@K' (K a 0-based plan stop) → (kind, K)."""
+    if not text:
+        return None
+    m = FAULT_PATTERN.match(text.strip())
+    if not m:
+        raise InputError(None, "--fault", f"expected drive@K or image@K (K a stop index), got {text!r}")
+    return m.group(1), int(m.group(2))
+
+
+class SimRover:
+    name = "sim"
+    description = "Simulated rover: ray-traced pictures of a rough, textured truth terrain (embree)."
+    options = (
+        Option("truth", str, "", "a truth mesh file (site metres) instead of the generated terrain"),
+        Option("workers", int, 2, "render processes (1 = in this process)", minimum=1, maximum=64),
+        Option("fault", str, "", "inject a fault: drive@K (the drive to stop K fails) or image@K "
+               "(the first picture at stop K is lost)"),
+        Option("boulders", int, -1, "boulders on the truth terrain (-1: the default for the feature)", minimum=-1),
+        Option("ambient", float, 0.04, "ambient light, fraction of full scale", minimum=0.0, maximum=1.0),
+        Option("noise_dn", float, 1.5, "sensor noise σ in 8-bit counts", minimum=0.0),
+    )
+
+    def open(self, mission: RoverMission) -> SimDriver:
+        return SimDriver(mission)
+
+
+def mission_truth(mission: RoverMission) -> TruthTerrain:
+    """The truth terrain a run uses: the user's file, or the generated (cached) one."""
+    opts = mission.options
+    if opts.get("truth"):
+        return user_truth(opts["truth"], mission.seed)
+    boulders = opts.get("boulders", -1)
+    spec = TruthSpec.for_model(mission.world.model, mission.world.positions,
+                               boulders=None if boulders is None or boulders < 0 else int(boulders))
+    return truth_terrain(mission.world.model, spec, mission.seed)
+
+
+class SimDriver:
+    """One simulated run. `drive`/`capture` follow the `RoverDriver` protocol."""
+
+    def __init__(self, mission: RoverMission) -> None:
+        self.mission = mission
+        self.fault_at = parse_fault(mission.options.get("fault"))
+        self.truth = mission_truth(mission)
+        opts = mission.options
+        shading = Shading(ambient=float(opts.get("ambient", 0.04)), noise_dn=float(opts.get("noise_dn", 1.5)))
+        self.renderer = Renderer(self.truth, shading, workers=int(opts.get("workers", 2)))
+        self.service_s = float(mission.instance.rover.service_s)
+        self.v_eff = float(mission.instance.v_eff)
+        self.clock = 0.0
+        self.position: int | None = int(mission.instance.spec.positions.start)
+        self.images = 0
+        self.state = "ready"
+        self.last_fault: Fault | None = None
+        self.lost_at: set[int] = set()
+        self._write_truth(Path(mission.run_dir))
+
+    def _write_truth(self, run_dir: Path) -> None:
+        from pvt_app.fileio import write_bytes_atomic
+
+        source = Path(self.truth.source)
+        if source.suffix.lower() == ".ply" and source.exists():
+            shutil.copyfile(source, run_dir / "truth.ply.tmp")
+            (run_dir / "truth.ply.tmp").replace(run_dir / "truth.ply")
+        else:
+            write_bytes_atomic(run_dir / "truth.ply", self.truth.mesh.export(file_type="ply"))
+
+    def describe(self) -> dict[str, Any]:
+        spec = self.truth.spec
+        return {
+            "truth": "truth.ply", "truth_source": self.truth.source,
+            "truth_spec": None if spec is None else spec.__dict__,
+            "truth_triangles": self.truth.n_triangles, "truth_stats": self.truth.stats,
+            "sun_at": "exact capture time (the site's sun model)",
+            "render": {"workers": self.renderer.workers, **self.renderer.shading.__dict__},
+        }
+
+    # --- RoverDriver -------------------------------------------------------------------
+
+    def drive(self, leg: Leg) -> Arrival:
+        self.state = "driving"
+        if self.fault_at == ("drive", leg.stop):
+            self._fail(Fault("drive", leg.stop, f"drive from position {leg.from_position} to "
+                             f"{leg.to_position} failed (injected)"))
+        self.clock = max(self.clock, leg.depart_s) + leg.metres / self.v_eff
+        self.position = leg.to_position
+        self.state = "ready"
+        return Arrival(leg.stop, leg.to_position, self.clock, leg.goal)
+
+    def capture(self, view: View) -> Capture:
+        self.state = "imaging"
+        t = max(self.clock, view.not_before_s)
+        self.clock = t + self.service_s
+        if self.fault_at == ("image", view.stop) and view.stop not in self.lost_at:
+            self.lost_at.add(view.stop)
+            self._fail(Fault("image", view.stop, f"image of face {view.face} lost (injected)", view.face))
+        sun = self._sun(t)
+        r = look_at(view.camera_center, view.target)
+        noise_seed = int(np.random.SeedSequence([self.mission.seed, view.stop, view.face]).generate_state(1)[0])
+        picture = self.renderer.render(self.mission.camera, np.array(view.camera_center), r, sun, noise_seed)
+        self.images += 1
+        self.state = "ready"
+        return Capture(view.stop, view.position, view.face, t, vec3(view.camera_center), mat3(r),
+                       picture.image, vec3(sun))
+
+    def status(self) -> DriverStatus:
+        return DriverStatus(self.state, self.clock, self.position, self.images, self.last_fault)
+
+    def close(self) -> None:
+        self.renderer.close()
+        if self.state != "faulted":
+            self.state = "closed"
+
+    # -------------------------------------------------------------------------------------
+
+    def _fail(self, fault: Fault) -> None:
+        self.last_fault = fault
+        self.state = "faulted" if fault.kind == "drive" else "ready"
+        raise RoverFault(fault)
+
+    def _sun(self, t_s: float) -> np.ndarray:
+        loaded = self.mission.world.loaded
+        s = np.asarray(loaded.sun_plugin.directions(loaded.sun_config, loaded.site, np.array([t_s])), float)[0]
+        return s / np.linalg.norm(s)

@@ -1,0 +1,167 @@
+"""Executing a plan with a rover driver and writing the run directory.
+
+The executor derives legs and views from `score_plan` (the one schedule), hands them to the
+driver one at a time, and logs everything as it happens. A drive fault ends the run at that
+stop; an image fault loses that picture and the run goes on.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pvt_app.errors import InputError
+from pvt_app.rover.camera import PinholeCamera
+from pvt_app.rover.runlog import RunLogWriter
+from pvt_app.rover.types import Leg, RoverFault, RoverMission, View, vec3
+
+
+@dataclass(frozen=True)
+class PlannedStop:
+    """A leg and the views taken at its end."""
+
+    leg: Leg
+    views: tuple[View, ...]
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    status: str  # 'complete' or 'fault'
+    images: int
+    planned_images: int
+    faults: tuple[dict[str, Any], ...]
+    run_dir: Path
+
+
+def planned_stops(mission: RoverMission) -> list[PlannedStop]:
+    """Legs and views of the plan, with the times `score_plan` gives them."""
+    world, inst, score = mission.world, mission.instance, mission.score
+    here, depart = int(inst.spec.positions.start), 0.0
+    out = []
+    for k, s in enumerate(score.stops):
+        to = int(s.position)
+        if not np.isfinite(s.leg_m):
+            raise InputError(getattr(mission.plan, "meta", {}).get("source"), f"stops[{k}]",
+                             f"position {to} is unreachable from position {here}")
+        leg = Leg(k, here, to, float(s.leg_m), depart, float(s.arrival_s), vec3(world.positions[to]))
+        views = tuple(
+            View(k, to, int(v.face), float(v.start_s), vec3(world.cameras[to]),
+                 vec3(world.faces.center[v.face]), vec3(world.faces.normal[v.face]))
+            for v in s.views
+        )
+        out.append(PlannedStop(leg, views))
+        here, depart = to, float(s.depart_s)
+    return out
+
+
+def utc_at(site: Any, t_s: float) -> str | None:
+    """ISO-8601 UTC of mission time `t_s` when the site has `mission.start`, else None."""
+    start = site.mission.start
+    if not start:
+        return None
+    t0 = dt.datetime.fromisoformat(start.replace("Z", "+00:00"))
+    if t0.tzinfo is None:
+        t0 = t0.replace(tzinfo=dt.UTC)
+    when = t0.astimezone(dt.UTC) + dt.timedelta(seconds=t_s)
+    return when.isoformat(timespec="milliseconds").replace("+00:00", "Z")
+
+
+def execute(mission: RoverMission, driver: Any, writer: RunLogWriter,
+            progress: Callable[[str], None] | None = None) -> RunOutcome:
+    """Drive every leg and take every view, logging as it goes."""
+    site = mission.world.site
+    stops = planned_stops(mission)
+    planned = sum(len(s.views) for s in stops)
+    status = "complete"
+    for ps in stops:
+        try:
+            arrival = driver.drive(ps.leg)
+        except RoverFault as exc:
+            writer.fault(exc.fault)
+            status = "fault"
+            break
+        writer.event({"event": "drive", "stop": ps.leg.stop, "from": ps.leg.from_position,
+                      "to": ps.leg.to_position, "metres": ps.leg.metres, "t_s": arrival.t_s})
+        for view in ps.views:
+            try:
+                cap = driver.capture(view)
+            except RoverFault as exc:
+                writer.fault(exc.fault)
+                status = "fault"
+                continue
+            name = writer.capture(cap, utc_at(site, cap.t_s))
+            if progress:
+                progress(f"stop {view.stop} face {view.face}: {name} at t = {cap.t_s:.0f} s")
+    writer.finish(status, planned_images=planned)
+    return RunOutcome(status, writer.meta["images"], planned, tuple(writer.meta["faults"]), writer.dir)
+
+
+def parse_pixels(text: str | None, source: str = "--pixels") -> tuple[int, int] | None:
+    if text is None:
+        return None
+    try:
+        w, h = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise InputError(None, source, f"expected WIDTHxHEIGHT such as 640x480, got {text!r}") from None
+    if w < 8 or h < 8:
+        raise InputError(None, source, f"expected at least 8x8 pixels, got {text!r}")
+    return w, h
+
+
+def site_camera(site: Any, pixels: tuple[int, int] | None = None) -> PinholeCamera:
+    """The site's camera (fields of view, pixels), optionally at another pixel count."""
+    return PinholeCamera.from_fov(tuple(site.camera.fov_deg), pixels or tuple(site.camera.pixels))
+
+
+def simulate(plan_path: str | Path, site_name: str, out: str | Path, *, driver_name: str = "sim",
+             seed: int = 0, pixels: tuple[int, int] | None = None, options: dict[str, Any] | None = None,
+             overwrite: bool = False, host: Any = None, progress: Callable[[str], None] | None = None) -> RunOutcome:
+    """Load the site and plan, open the driver and execute the plan into `out`."""
+    from pvt_app.optwind.plan import load_plan
+    from pvt_app.optwind.value import score_plan
+    from pvt_app.plugins import default_host
+    from pvt_app.site import load_site
+    from pvt_app.world import build_world
+    from pvt_app.world.instance import world_instance
+
+    host = host or default_host()
+    plugin = host.get("rover_drivers", driver_name, None, "--driver")
+    options = _checked_options(plugin, options or {})
+    loaded = load_site(site_name, host)
+    world = build_world(loaded)
+    inst = world_instance(world)
+    plan = load_plan(plan_path, inst)
+    if plan.instance_hash is None:
+        raise InputError(plan_path, "instance_hash", f"expected the hash of the instance the plan was made for ({inst.hash})")
+    score = score_plan(inst, plan)
+    camera = site_camera(world.site, pixels)
+    writer = RunLogWriter(out, overwrite=overwrite)
+    mission = RoverMission(world, inst, plan, score, camera, seed, options, writer.dir)
+    meta = {"site": str(Path(loaded.path).resolve()), "plan": str(Path(plan_path).resolve()),
+            "instance_hash": inst.hash, "driver": driver_name, "seed": seed}
+    driver = plugin.open(mission)
+    try:
+        writer.begin({**meta, **driver.describe()}, camera)
+        return execute(mission, driver, writer, progress)
+    finally:
+        driver.close()
+
+
+def _checked_options(plugin: Any, given: dict[str, Any]) -> dict[str, Any]:
+    known = {o.name: o for o in getattr(plugin, "options", ())}
+    out = {name: o.default for name, o in known.items()}
+    for name, value in given.items():
+        if name not in known:
+            raise InputError(None, f"driver option {name!r}", f"unknown; {plugin.name} takes {', '.join(known) or 'none'}")
+        out[name] = value
+    return out
+
+
+def sun_unit(v: Any) -> np.ndarray:
+    a = np.asarray(v, float)
+    return a / np.linalg.norm(a)

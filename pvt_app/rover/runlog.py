@@ -1,0 +1,256 @@
+"""The run directory: what a rover run leaves on disk (format `pvt-run/1`).
+
+```
+run.json          the run's description and outcome (rewritten atomically)
+capture.jsonl     one JSON event per line, appended and flushed as things happen
+images/*.png      the pictures (8-bit, written atomically)
+truth.ply         the truth mesh, site metres (simulated runs)
+poses/cameras.txt, poses/images.txt, poses/points3D.txt
+                  the true poses in COLMAP's text format (rewritten atomically per image)
+```
+
+Everything captured before a fault stays: every image on disk has its log line and its
+pose, because the image is written first, then its log line, then the pose files.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pvt_app.errors import InputError
+from pvt_app.fileio import write_bytes_atomic, write_json_atomic, write_text_atomic
+from pvt_app.rover.camera import PinholeCamera, quaternion_to_rotation, rotation_to_quaternion
+from pvt_app.rover.types import Capture, Fault
+
+RUN_FORMAT = "pvt-run/1"
+RUN_FILES = ("run.json", "capture.jsonl", "images", "poses", "truth.ply")
+
+
+def image_name(stop: int, face: int, repeat: int = 0) -> str:
+    """File name (relative to images/) of the picture of `face` at plan stop `stop`."""
+    return f"s{stop:03d}_f{face:03d}" + (f"_{repeat}" if repeat else "") + ".png"
+
+
+def png_bytes(pixels: np.ndarray) -> bytes:
+    from io import BytesIO
+
+    from PIL import Image
+
+    buffer = BytesIO()
+    Image.fromarray(pixels).save(buffer, format="PNG")
+    return buffer.getvalue()
+
+
+def colmap_pose(center: Any, r_cam_to_world: Any) -> tuple[tuple[float, float, float, float], np.ndarray]:
+    """(qw, qx, qy, qz) of the world-to-camera rotation and t = −R_w2c·C [3]."""
+    r_w2c = np.asarray(r_cam_to_world, float).T
+    return rotation_to_quaternion(r_w2c), -r_w2c @ np.asarray(center, float)
+
+
+def pose_from_colmap(q: Any, t: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Inverse of `colmap_pose`: camera centre [3] and R_cam_to_world [3, 3]."""
+    r_w2c = quaternion_to_rotation(q)
+    return -r_w2c.T @ np.asarray(t, float), r_w2c.T
+
+
+class RunLogWriter:
+    """Writes one run directory as the run goes."""
+
+    def __init__(self, run_dir: str | Path, overwrite: bool = False) -> None:
+        self.dir = Path(run_dir)
+        if self.dir.exists() and any(self.dir.iterdir()):
+            if not (self.dir / "run.json").exists():
+                raise InputError(self.dir, None, "expected an empty folder (or a previous run to replace with --overwrite)")
+            if not overwrite:
+                raise InputError(self.dir, None, "already holds a run; choose another folder or pass --overwrite")
+            _remove_run(self.dir)
+        (self.dir / "images").mkdir(parents=True, exist_ok=True)
+        (self.dir / "poses").mkdir(parents=True, exist_ok=True)
+        self.meta: dict[str, Any] = {}
+        self.poses: list[tuple[str, tuple[float, float, float, float], np.ndarray]] = []
+        self.names: set[str] = set()
+        self.camera: PinholeCamera | None = None
+        self._log = open(self.dir / "capture.jsonl", "w")  # noqa: SIM115 — kept open for the run
+
+    def begin(self, meta: dict[str, Any], camera: PinholeCamera) -> None:
+        """Write run.json (status 'running') and empty pose files."""
+        self.camera = camera
+        self.meta = {"format": RUN_FORMAT, **meta, "camera": camera.to_json(), "status": "running",
+                     "fault": None, "faults": [], "images": 0}
+        write_json_atomic(self.dir / "run.json", self.meta)
+        self._write_poses()
+
+    def event(self, record: dict[str, Any]) -> None:
+        """Append one event line and push it to disk."""
+        self._log.write(json.dumps(record) + "\n")
+        self._log.flush()
+        os.fsync(self._log.fileno())
+
+    def capture(self, cap: Capture, utc: str | None) -> str:
+        """Write the picture, its log line and the updated pose files; return the image
+        path relative to the run directory."""
+        name = self._unique_name(cap.stop, cap.face)
+        write_bytes_atomic(self.dir / "images" / name, png_bytes(cap.pixels))
+        self.event({
+            "event": "capture", "stop": cap.stop, "position": cap.position, "face": cap.face,
+            "image": f"images/{name}", "t_s": cap.t_s, "utc": utc,
+            "sun": None if cap.sun is None else list(cap.sun), "center": list(cap.center),
+            "R_cam_to_world": [list(row) for row in cap.r_cam_to_world],
+        })
+        q, t = colmap_pose(cap.center, cap.r_cam_to_world)
+        self.poses.append((name, q, t))
+        self._write_poses()
+        self.meta["images"] = len(self.poses)
+        write_json_atomic(self.dir / "run.json", self.meta)
+        return f"images/{name}"
+
+    def fault(self, fault: Fault) -> None:
+        self.event({"event": "fault", **fault.to_json()})
+        self.meta["faults"].append(fault.to_json())
+        if self.meta["fault"] is None:
+            self.meta["fault"] = fault.to_json()
+        write_json_atomic(self.dir / "run.json", self.meta)
+
+    def finish(self, status: str, **extra: Any) -> None:
+        self.meta.update(status=status, **extra)
+        write_json_atomic(self.dir / "run.json", self.meta)
+        self._log.close()
+
+    def _unique_name(self, stop: int, face: int) -> str:
+        repeat = 0
+        while image_name(stop, face, repeat) in self.names:
+            repeat += 1
+        name = image_name(stop, face, repeat)
+        self.names.add(name)
+        return name
+
+    def _write_poses(self) -> None:
+        assert self.camera is not None
+        write_text_atomic(self.dir / "poses" / "cameras.txt", cameras_txt(self.camera))
+        write_text_atomic(self.dir / "poses" / "images.txt", images_txt(self.poses))
+        write_text_atomic(self.dir / "poses" / "points3D.txt", POINTS3D_TXT)
+
+
+def _remove_run(run_dir: Path) -> None:
+    import shutil
+
+    for name in RUN_FILES:
+        path = run_dir / name
+        if path.is_dir():
+            shutil.rmtree(path)
+        elif path.exists():
+            path.unlink()
+
+
+# ---------------------------------------------------------------------------------------
+# COLMAP text format
+
+
+POINTS3D_TXT = (
+    "# 3D point list with one line of data per point:\n"
+    "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
+    "# Number of points: 0, mean track length: 0\n"
+)
+
+
+def cameras_txt(camera: PinholeCamera) -> str:
+    return (
+        "# Camera list with one line of data per camera:\n"
+        "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
+        "# Number of cameras: 1\n"
+        f"1 PINHOLE {camera.width} {camera.height} {camera.fx!r} {camera.fy!r} {camera.cx!r} {camera.cy!r}\n"
+    )
+
+
+def images_txt(poses: list[tuple[str, tuple[float, float, float, float], np.ndarray]]) -> str:
+    lines = [
+        "# Image list with two lines of data per image:",
+        "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME",
+        "#   POINTS2D[] as (X, Y, POINT3D_ID)",
+        f"# Number of images: {len(poses)}, mean observations per image: 0",
+    ]
+    for i, (name, q, t) in enumerate(poses, start=1):
+        lines.append(" ".join([str(i), *(repr(float(x)) for x in q), *(repr(float(x)) for x in t), "1", name]))
+        lines.append("")
+    return "\n".join(lines) + "\n"
+
+
+def read_colmap_images(path: str | Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """images.txt → name → (q [4] as qw qx qy qz, t [3])."""
+    out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    rows = [r for r in Path(path).read_text().splitlines() if not r.startswith("#")]
+    for k in range(0, len(rows), 2):
+        parts = rows[k].split()
+        if len(parts) < 10:
+            continue
+        out[parts[9]] = (np.array(parts[1:5], float), np.array(parts[5:8], float))
+    return out
+
+
+def read_colmap_camera(path: str | Path) -> PinholeCamera:
+    for row in Path(path).read_text().splitlines():
+        if row.startswith("#") or not row.strip():
+            continue
+        parts = row.split()
+        if parts[1] != "PINHOLE":
+            raise InputError(path, "MODEL", f"expected PINHOLE, got {parts[1]}")
+        w, h = int(parts[2]), int(parts[3])
+        fx, fy, cx, cy = (float(x) for x in parts[4:8])
+        return PinholeCamera(w, h, fx, fy, cx, cy)
+    raise InputError(path, None, "expected one camera line")
+
+
+# ---------------------------------------------------------------------------------------
+# Reading a run
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """A run read back: `meta` is run.json; `events` every log line in order; `captures`
+    the capture events (image paths relative to `dir`)."""
+
+    dir: Path
+    meta: dict[str, Any]
+    events: tuple[dict[str, Any], ...]
+
+    @property
+    def captures(self) -> tuple[dict[str, Any], ...]:
+        return tuple(e for e in self.events if e.get("event") == "capture")
+
+    @property
+    def faults(self) -> tuple[dict[str, Any], ...]:
+        return tuple(e for e in self.events if e.get("event") == "fault")
+
+    @property
+    def camera(self) -> PinholeCamera:
+        c = self.meta["camera"]
+        return PinholeCamera(int(c["width"]), int(c["height"]), c["fx"], c["fy"], c["cx"], c["cy"])
+
+
+def read_run(run_dir: str | Path) -> RunRecord:
+    """Read a run directory; a last log line cut off by a crash is ignored."""
+    d = Path(run_dir)
+    meta_path = d / "run.json"
+    if not meta_path.exists():
+        raise InputError(d, None, "expected a run folder (no run.json)")
+    try:
+        meta = json.loads(meta_path.read_text())
+    except json.JSONDecodeError as exc:
+        raise InputError(meta_path, f"line {exc.lineno}", f"expected JSON ({exc.msg})") from None
+    if meta.get("format") != RUN_FORMAT:
+        raise InputError(meta_path, "format", f"expected {RUN_FORMAT!r}, got {meta.get('format')!r}")
+    events = []
+    log = d / "capture.jsonl"
+    if log.exists():
+        for line in log.read_text().splitlines():
+            try:
+                events.append(json.loads(line))
+            except json.JSONDecodeError:
+                break
+    return RunRecord(d, meta, tuple(events))
