@@ -266,10 +266,20 @@ def cmd_bench_optw(args: argparse.Namespace) -> int:
     return run(args)
 
 
+def _driver_option(text: str) -> tuple[str, Any]:
+    name, sep, value = text.partition("=")
+    if not sep or not name:
+        raise InputError(None, "--option", f"expected NAME=VALUE, got {text!r}")
+    try:
+        return name.replace("-", "_"), json.loads(value)
+    except json.JSONDecodeError:
+        return name.replace("-", "_"), value
+
+
 def cmd_simulate(args: argparse.Namespace) -> int:
     from pvt_app.rover.execute import parse_pixels, simulate
 
-    options: dict[str, Any] = {}
+    options: dict[str, Any] = dict(_driver_option(text) for text in args.option or [])
     for name in ("truth", "fault", "workers"):
         value = getattr(args, name)
         if value is not None:
@@ -376,6 +386,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--fault", help="inject a fault: drive@K or image@K (K a 0-based stop index)")
     sp.add_argument("--workers", type=int, help="render processes (default 2)")
     sp.add_argument("--driver", default="sim", help="rover driver (default sim)")
+    sp.add_argument("--option", action="append", metavar="NAME=VALUE",
+                    help="a driver option (repeatable), e.g. detail=0.5 or ambient=0.02")
     sp.add_argument("--overwrite", action="store_true", help="replace a previous run in the folder")
     sp.add_argument("-q", "--quiet", action="store_true", help="no per-image progress lines")
     return p

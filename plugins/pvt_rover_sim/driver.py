@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import re
 import shutil
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -55,6 +56,8 @@ class SimRover:
         Option("workers", int, 2, "render processes (1 = in this process)", minimum=1, maximum=64),
         Option("fault", str, "", "inject a fault: drive@K (the drive to stop K fails) or image@K "
                "(the first picture at stop K is lost)"),
+        Option("detail", float, 1.0, "truth mesh resolution relative to the default (edge = feature size / 150 / detail)",
+               minimum=0.01, maximum=10.0),
         Option("boulders", int, -1, "boulders on the truth terrain (-1: the default for the feature)", minimum=-1),
         Option("ambient", float, 0.04, "ambient light, fraction of full scale", minimum=0.0, maximum=1.0),
         Option("noise_dn", float, 1.5, "sensor noise σ in 8-bit counts", minimum=0.0),
@@ -72,6 +75,9 @@ def mission_truth(mission: RoverMission) -> TruthTerrain:
     boulders = opts.get("boulders", -1)
     spec = TruthSpec.for_model(mission.world.model, mission.world.positions,
                                boulders=None if boulders is None or boulders < 0 else int(boulders))
+    detail = float(opts.get("detail", 1.0))
+    if detail != 1.0:
+        spec = replace(spec, edge_m=spec.edge_m / detail)
     return truth_terrain(mission.world.model, spec, mission.seed)
 
 

@@ -153,13 +153,32 @@ def simulate(plan_path: str | Path, site_name: str, out: str | Path, *, driver_n
 
 
 def _checked_options(plugin: Any, given: dict[str, Any]) -> dict[str, Any]:
+    """The driver's options with defaults filled in; types and bounds checked."""
     known = {o.name: o for o in getattr(plugin, "options", ())}
     out = {name: o.default for name, o in known.items()}
     for name, value in given.items():
-        if name not in known:
-            raise InputError(None, f"driver option {name!r}", f"unknown; {plugin.name} takes {', '.join(known) or 'none'}")
-        out[name] = value
+        option = known.get(name)
+        if option is None:
+            raise InputError(None, f"--option {name}", f"unknown option of driver {plugin.name!r}; it takes {', '.join(known) or 'none'}")
+        out[name] = _option_value(option, value)
     return out
+
+
+def _option_value(option: Any, value: Any) -> Any:
+    where = f"--option {option.name}"
+    try:
+        if option.type is bool and isinstance(value, str):
+            value = {"true": True, "false": False, "1": True, "0": False}[value.lower()]
+        typed = option.type(value)
+    except (ValueError, TypeError, KeyError):
+        raise InputError(None, where, f"expected a {option.type.__name__}, got {value!r}") from None
+    if option.minimum is not None and typed < option.minimum:
+        raise InputError(None, where, f"expected ≥ {option.minimum}, got {typed}")
+    if option.maximum is not None and typed > option.maximum:
+        raise InputError(None, where, f"expected ≤ {option.maximum}, got {typed}")
+    if option.choices and typed not in option.choices:
+        raise InputError(None, where, f"expected one of {', '.join(option.choices)}, got {typed!r}")
+    return typed
 
 
 def sun_unit(v: Any) -> np.ndarray:
