@@ -266,6 +266,22 @@ def cmd_bench_optw(args: argparse.Namespace) -> int:
     return run(args)
 
 
+def cmd_bench_render(args: argparse.Namespace) -> int:
+    from pvt_rover_sim.bench import bench_render, bench_render_text, parse_configs
+
+    from pvt_app.rover.execute import parse_pixels
+
+    try:
+        counts = tuple(int(x) for x in args.images.split(","))
+    except ValueError:
+        raise InputError(None, "--images", f"expected batch sizes such as 16,32, got {args.images!r}") from None
+    pixels = parse_pixels(args.pixels)
+    assert pixels is not None
+    result = bench_render(args.site, pixels, counts, args.repeat, parse_configs(args.configs))
+    _emit(args, result, bench_render_text(result))
+    return 0
+
+
 def _driver_option(text: str) -> tuple[str, Any]:
     name, sep, value = text.partition("=")
     if not sep or not name:
@@ -375,6 +391,15 @@ def build_parser() -> argparse.ArgumentParser:
     from pvt_app.bench.optw import add_bench_optw_arguments
 
     add_bench_optw_arguments(bo)
+
+    br = bsub.add_parser("render", help="simulated-rover rendering time, serial vs two workers")
+    br.set_defaults(func=cmd_bench_render)
+    try:
+        from pvt_rover_sim.bench import add_bench_render_arguments
+    except ImportError:  # the simulated rover is a plugin; the command says so when used
+        br.add_argument("rest", nargs="*")
+    else:
+        add_bench_render_arguments(br)
 
     sp = add("simulate", cmd_simulate, "execute a plan with a rover driver (default: the simulated rover)")
     sp.add_argument("plan", help="plan JSON (pvt-plan/1) made for the site's instance")

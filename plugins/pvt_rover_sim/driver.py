@@ -53,7 +53,9 @@ class SimRover:
     description = "Simulated rover: ray-traced pictures of a rough, textured truth terrain (embree)."
     options = (
         Option("truth", str, "", "a truth mesh file (site metres) instead of the generated terrain"),
-        Option("workers", int, 2, "render processes (1 = in this process)", minimum=1, maximum=64),
+        Option("workers", int, 2, "render workers (1 = serial)", minimum=1, maximum=64),
+        Option("backend", str, "thread", "how workers run: threads sharing one scene, or processes",
+               choices=("thread", "process")),
         Option("fault", str, "", "inject a fault: drive@K (the drive to stop K fails) or image@K "
                "(the first picture at stop K is lost)"),
         Option("detail", float, 1.0, "truth mesh resolution relative to the default (edge = feature size / 150 / detail)",
@@ -90,7 +92,8 @@ class SimDriver:
         self.truth = mission_truth(mission)
         opts = mission.options
         shading = Shading(ambient=float(opts.get("ambient", 0.04)), noise_dn=float(opts.get("noise_dn", 1.5)))
-        self.renderer = Renderer(self.truth, shading, workers=int(opts.get("workers", 2)))
+        self.renderer = Renderer(self.truth, shading, workers=int(opts.get("workers", 2)),
+                                 backend=str(opts.get("backend", "thread")))
         self.service_s = float(mission.instance.rover.service_s)
         self.v_eff = float(mission.instance.v_eff)
         self.clock = 0.0
@@ -118,7 +121,8 @@ class SimDriver:
             "truth_spec": None if spec is None else spec.__dict__,
             "truth_triangles": self.truth.n_triangles, "truth_stats": self.truth.stats,
             "sun_at": "exact capture time (the site's sun model)",
-            "render": {"workers": self.renderer.workers, **self.renderer.shading.__dict__},
+            "render": {"workers": self.renderer.workers, "backend": self.renderer.backend,
+                       **self.renderer.shading.__dict__},
         }
 
     # --- RoverDriver -------------------------------------------------------------------

@@ -4,14 +4,14 @@ Per pixel: the primary ray's first hit; the hit triangle's normal (turned toward
 camera); a shadow ray toward the sun; Lambertian shading
 `DN = 255 · albedo · (gain · max(0, n·s) · lit + ambient)`; Gaussian sensor noise; 8 bits.
 Rays that hit nothing see black sky. The rays are split into chunks; with `workers > 1` the
-chunks go to a process pool whose workers each hold their own copy of the scene (embreex
-keeps the GIL during a query, so threads would not run in parallel — see
-docs/benchmarks.md).
+chunks go to a pool: threads sharing one embree scene (embreex releases the GIL during a
+query, and numpy during large array operations), or processes that each hold their own copy
+of the scene. `pvt bench render` measures both (docs/benchmarks.md).
 """
 
 from __future__ import annotations
 
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,6 +54,8 @@ class Scene:
         self.albedo = albedo
         self.shading = shading
         self.offset = max(1e-3, 1e-6 * float(self.mesh.scale))
+        # Build the BVH now (trimesh builds it lazily), before threads share the scene.
+        self.intersector.intersects_any(np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]))
 
     def shade(self, origin: np.ndarray, directions: np.ndarray, sun: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Radiance in DN (float, before noise), depth and lit flag for rays from `origin`
@@ -84,6 +86,7 @@ class Scene:
         return value, depth, lit
 
 
+BACKENDS = ("thread", "process")
 _WORKER_SCENE: Scene | None = None
 
 
@@ -102,14 +105,19 @@ class Renderer:
     the worker processes end with the run."""
 
     def __init__(self, truth: TruthTerrain, shading: Shading | None = None, workers: int = 1,
-                 chunk_rays: int = 1 << 16) -> None:
+                 chunk_rays: int = 1 << 15, backend: str = "thread") -> None:
+        if backend not in BACKENDS:
+            raise ValueError(f"Renderer: backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
         self.shading = shading or Shading()
         self.workers = max(1, int(workers))
+        self.backend = backend if self.workers > 1 else "serial"
         self.chunk_rays = chunk_rays
         v, f = np.asarray(truth.mesh.vertices, float), np.asarray(truth.mesh.faces, np.int64)
-        self.scene = Scene(v, f, truth.albedo, self.shading) if self.workers == 1 else None
-        self.pool: ProcessPoolExecutor | None = None
-        if self.workers > 1:
+        self.scene = Scene(v, f, truth.albedo, self.shading) if self.backend != "process" else None
+        self.pool: Executor | None = None
+        if self.backend == "thread":
+            self.pool = ThreadPoolExecutor(self.workers, thread_name_prefix="pvt-render")
+        elif self.backend == "process":
             import multiprocessing
 
             # spawn, not fork: embree's own threads do not survive a fork.
@@ -145,9 +153,13 @@ class Renderer:
 
     def _shade_all(self, origin: np.ndarray, directions: np.ndarray, sun: np.ndarray):  # type: ignore[no-untyped-def]
         chunks = [directions[i:i + self.chunk_rays] for i in range(0, len(directions), self.chunk_rays)]
-        if self.pool is None:
-            assert self.scene is not None
-            parts = [self.scene.shade(origin, c, sun) for c in chunks]
+        if self.pool is None or self.backend == "thread":
+            scene = self.scene
+            assert scene is not None
+            if self.pool is None:
+                parts = [scene.shade(origin, c, sun) for c in chunks]
+            else:
+                parts = list(self.pool.map(lambda c: scene.shade(origin, c, sun), chunks))
         else:
             parts = list(self.pool.map(_shade_in_worker, [origin] * len(chunks), chunks, [sun] * len(chunks)))
         return tuple(np.concatenate([p[k] for p in parts]) for k in range(3))
