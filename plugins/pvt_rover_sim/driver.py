@@ -107,6 +107,7 @@ class SimDriver:
     def _write_truth(self, run_dir: Path) -> None:
         from pvt_app.fileio import write_bytes_atomic
 
+        run_dir.mkdir(parents=True, exist_ok=True)
         source = Path(self.truth.source)
         if source.suffix.lower() == ".ply" and source.exists():
             shutil.copyfile(source, run_dir / "truth.ply.tmp")

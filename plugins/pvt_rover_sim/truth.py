@@ -25,7 +25,7 @@ from scipy.spatial import cKDTree
 from pvt_app.geometry.faces import CoarseModel
 from pvt_rover_sim.noise import fbm
 
-TRUTH_VERSION = 2  # bump when the construction changes: old cache entries no longer match
+TRUTH_VERSION = 3  # bump when the construction changes: old cache entries no longer match
 
 
 @dataclass(frozen=True)
@@ -52,7 +52,7 @@ class TruthSpec:
         ground = 0.0
         if model.footprint is not None:
             reach = np.linalg.norm(positions[:, :2] - model.footprint.mean(axis=0), axis=1).max() if len(positions) else size
-            ground = float(max(reach * 1.6, size)) + 2.0 * size / 10
+            ground = float(max(reach * 3.0, 2.0 * size))
         return cls(
             edge_m=size / 150, roughness_m=size / 400, wavelength_m=size / 25,
             talus_width_m=0.3 * depth if pit else 0.0,

@@ -46,7 +46,7 @@ def planned_stops(mission: RoverMission) -> list[PlannedStop]:
     for k, s in enumerate(score.stops):
         to = int(s.position)
         if not np.isfinite(s.leg_m):
-            raise InputError(getattr(mission.plan, "meta", {}).get("source"), f"stops[{k}]",
+            raise InputError(None, f"plan stops[{k}]",
                              f"position {to} is unreachable from position {here}")
         leg = Leg(k, here, to, float(s.leg_m), depart, float(s.arrival_s), vec3(world.positions[to]))
         views = tuple(
@@ -78,6 +78,21 @@ def execute(mission: RoverMission, driver: Any, writer: RunLogWriter,
     stops = planned_stops(mission)
     planned = sum(len(s.views) for s in stops)
     status = "complete"
+    try:
+        status = _run_stops(stops, driver, writer, site, progress)
+    except KeyboardInterrupt:
+        writer.finish("interrupted", planned_images=planned)
+        raise
+    except Exception as exc:
+        writer.finish("error", planned_images=planned, error=f"{type(exc).__name__}: {exc}")
+        raise
+    writer.finish(status, planned_images=planned)
+    return RunOutcome(status, writer.meta["images"], planned, tuple(writer.meta["faults"]), writer.dir)
+
+
+def _run_stops(stops: list[PlannedStop], driver: Any, writer: RunLogWriter, site: Any,
+               progress: Callable[[str], None] | None) -> str:
+    status = "complete"
     for ps in stops:
         try:
             arrival = driver.drive(ps.leg)
@@ -97,8 +112,7 @@ def execute(mission: RoverMission, driver: Any, writer: RunLogWriter,
             name = writer.capture(cap, utc_at(site, cap.t_s))
             if progress:
                 progress(f"stop {view.stop} face {view.face}: {name} at t = {cap.t_s:.0f} s")
-    writer.finish(status, planned_images=planned)
-    return RunOutcome(status, writer.meta["images"], planned, tuple(writer.meta["faults"]), writer.dir)
+    return status
 
 
 def parse_pixels(text: str | None, source: str = "--pixels") -> tuple[int, int] | None:
@@ -142,6 +156,7 @@ def simulate(plan_path: str | Path, site_name: str, out: str | Path, *, driver_n
     camera = site_camera(world.site, pixels)
     writer = RunLogWriter(out, overwrite=overwrite)
     mission = RoverMission(world, inst, plan, score, camera, seed, options, writer.dir)
+    planned_stops(mission)  # refuses unreachable legs before anything is written
     meta = {"site": str(Path(loaded.path).resolve()), "plan": str(Path(plan_path).resolve()),
             "instance_hash": inst.hash, "driver": driver_name, "seed": seed}
     driver = plugin.open(mission)

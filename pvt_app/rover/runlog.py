@@ -63,23 +63,28 @@ class RunLogWriter:
     """Writes one run directory as the run goes."""
 
     def __init__(self, run_dir: str | Path, overwrite: bool = False) -> None:
+        """Check the folder (new, empty, or a previous run with `overwrite`); nothing is
+        written until `begin`."""
         self.dir = Path(run_dir)
+        if self.dir.exists() and not self.dir.is_dir():
+            raise InputError(self.dir, None, "expected a folder for the run, not a file")
         if self.dir.exists() and any(self.dir.iterdir()):
-            if not (self.dir / "run.json").exists():
+            if not all(p.name in RUN_FILES for p in self.dir.iterdir()):
                 raise InputError(self.dir, None, "expected an empty folder (or a previous run to replace with --overwrite)")
             if not overwrite:
                 raise InputError(self.dir, None, "already holds a run; choose another folder or pass --overwrite")
             _remove_run(self.dir)
-        (self.dir / "images").mkdir(parents=True, exist_ok=True)
-        (self.dir / "poses").mkdir(parents=True, exist_ok=True)
         self.meta: dict[str, Any] = {}
         self.poses: list[tuple[str, tuple[float, float, float, float], np.ndarray]] = []
         self.names: set[str] = set()
         self.camera: PinholeCamera | None = None
-        self._log = open(self.dir / "capture.jsonl", "w")  # noqa: SIM115 — kept open for the run
+        self._log: Any = None
 
     def begin(self, meta: dict[str, Any], camera: PinholeCamera) -> None:
-        """Write run.json (status 'running') and empty pose files."""
+        """Create the folders, an empty log, run.json (status 'running') and empty pose files."""
+        (self.dir / "images").mkdir(parents=True, exist_ok=True)
+        (self.dir / "poses").mkdir(parents=True, exist_ok=True)
+        self._log = open(self.dir / "capture.jsonl", "w")  # noqa: SIM115 — kept open for the run
         self.camera = camera
         self.meta = {"format": RUN_FORMAT, **meta, "camera": camera.to_json(), "status": "running",
                      "fault": None, "faults": [], "images": 0}
@@ -118,9 +123,13 @@ class RunLogWriter:
         write_json_atomic(self.dir / "run.json", self.meta)
 
     def finish(self, status: str, **extra: Any) -> None:
+        """Record the outcome: 'complete', 'fault', or 'error' / 'interrupted' when the
+        program itself failed or was stopped."""
         self.meta.update(status=status, **extra)
         write_json_atomic(self.dir / "run.json", self.meta)
-        self._log.close()
+        if self._log is not None:
+            self._log.close()
+            self._log = None
 
     def _unique_name(self, stop: int, face: int) -> str:
         repeat = 0

@@ -143,6 +143,7 @@ def test_bad_input_is_one_line(pit, tmp_path: Path, capsys: pytest.CaptureFixtur
     assert "--option ambient: expected ≤ 1.0" in capsys.readouterr().err
     assert simulate(plan_path, tmp_path / "e", "--truth", str(tmp_path / "none.ply")) == 2
     assert "none.ply: file not found" in capsys.readouterr().err
+    assert not (tmp_path / "e").exists() or not any((tmp_path / "e").iterdir())  # nothing half-written
     (tmp_path / "full").mkdir()
     (tmp_path / "full" / "notes.txt").write_text("keep me")
     assert simulate(plan_path, tmp_path / "full") == 2
