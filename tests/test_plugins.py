@@ -23,6 +23,7 @@ def test_builtin_kinds_are_registered():
     assert {"cylinder", "outline"} <= set(host.registry("coarse_models"))
     assert "analytic" in host.registry("sun_models")
     assert "greedy" in host.registry("planners")
+    assert "sim" in host.registry("rover_drivers")
     assert host.problems == []
 
 

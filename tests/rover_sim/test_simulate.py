@@ -164,3 +164,32 @@ def test_a_user_truth_mesh_is_rendered_and_kept(pit, tmp_path: Path) -> None:  #
     kept = trimesh.load(out / "truth.ply", process=False, force="mesh")
     assert np.allclose(kept.vertices, coarse.vertices)
     assert run.meta["status"] == "complete" and len(run.captures) == run.meta["planned_images"]
+
+
+def test_the_sim_driver_follows_the_protocols(pit, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    from pvt_app.interfaces import RoverDriver, RoverDriverPlugin
+    from pvt_app.plugins import PluginHost
+    from pvt_app.rover.camera import PinholeCamera
+    from pvt_app.rover.execute import planned_stops
+    from pvt_app.rover.types import RoverFault, RoverMission
+
+    world, inst, plan_path = pit
+    plugin = PluginHost().get("rover_drivers", "sim")
+    assert isinstance(plugin, RoverDriverPlugin)
+    plan = load_plan(plan_path, inst)
+    options = {o.name: o.default for o in plugin.options} | {"workers": 1, "detail": 0.25, "fault": "drive@1"}
+    mission = RoverMission(world, inst, plan, score_plan(inst, plan), PinholeCamera.from_fov((60, 45), (32, 24)),
+                           0, options, tmp_path)
+    driver = plugin.open(mission)
+    try:
+        assert isinstance(driver, RoverDriver)
+        first, second = planned_stops(mission)[:2]
+        arrival = driver.drive(first.leg)
+        assert arrival.t_s == pytest.approx(first.leg.planned_arrival_s) and driver.status().position == arrival.position
+        shot = driver.capture(first.views[0])
+        assert shot.pixels.shape == (24, 32) and driver.status().images == 1
+        with pytest.raises(RoverFault) as fault:
+            driver.drive(second.leg)
+        assert fault.value.fault.kind == "drive" and driver.status().state == "faulted"
+    finally:
+        driver.close()
