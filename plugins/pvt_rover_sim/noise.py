@@ -67,11 +67,15 @@ def _octave_frame(octave: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def fbm(points: np.ndarray, seed: int, wavelength: float, octaves: int,
-        persistence: float = 0.5, lacunarity: float = 2.0) -> np.ndarray:
+        persistence: float = 0.5, lacunarity: float = 2.0, footprint: np.ndarray | None = None) -> np.ndarray:
     """Fractional Brownian motion at points [N, 3] (metres): `octaves` layers of value noise,
     the first with lattice spacing `wavelength` metres, each next one `lacunarity` times finer
     and `persistence` times weaker. Normalised so the amplitudes sum to 1; values lie in
-    (-1, 1) with an RMS of roughly 0.3. [N]"""
+    (-1, 1) with an RMS of roughly 0.3. [N]
+
+    `footprint` [N] (metres a pixel covers at each point) band-limits the sum: an octave
+    fades out between 4 and 2 pixels per wavelength and is not computed below, so a picture
+    shows no aliased sparkle (which would differ between views) and costs less."""
     points = np.asarray(points, float)
     total = np.zeros(len(points), np.float32)
     amplitude, norm = 1.0, 0.0
@@ -80,8 +84,16 @@ def fbm(points: np.ndarray, seed: int, wavelength: float, octaves: int,
         # Each octave's lattice is turned and shifted so that lattice axes and points of
         # different octaves do not line up (value noise alone looks blocky along its axes).
         turn, shift = _octave_frame(octave)
-        total += amplitude * value_noise((points * scale) @ turn + shift, seed + 1013 * octave)
         norm += amplitude
+        if footprint is None:
+            total += amplitude * value_noise((points * scale) @ turn + shift, seed + 1013 * octave)
+        else:
+            weight = np.clip(1.0 / (scale * footprint) * 0.5 - 1.0, 0.0, 1.0)  # 1 at ≥ 4 px, 0 at ≤ 2 px
+            keep = np.flatnonzero(weight > 0)
+            if len(keep) == 0:
+                break
+            noise = value_noise((points[keep] * scale) @ turn + shift, seed + 1013 * octave)
+            total[keep] += (amplitude * weight[keep] * noise).astype(np.float32)
         amplitude *= persistence
         scale *= lacunarity
     return total / norm

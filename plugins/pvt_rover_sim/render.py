@@ -57,33 +57,49 @@ class Scene:
         # Build the BVH now (trimesh builds it lazily), before threads share the scene.
         self.intersector.intersects_any(np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]))
 
-    def shade(self, origin: np.ndarray, directions: np.ndarray, sun: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def shade(self, origin: np.ndarray, directions: np.ndarray, sun: np.ndarray,
+              pixel_rad: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Radiance in DN (float, before noise), depth and lit flag for rays from `origin`
-        along unit `directions` [N, 3] under the unit sun vector `sun` [3]. Each [N]."""
+        along unit `directions` [N, 3] under the unit sun vector `sun` [3]. Each [N].
+        `pixel_rad` (radians per pixel) band-limits the texture to what a pixel resolves."""
         n = len(directions)
-        origins = np.broadcast_to(origin, (n, 3))
-        tri, ray, loc = self.intersector.intersects_id(origins, directions, multiple_hits=False, return_locations=True)
         value = np.zeros(n)
         depth = np.full(n, np.inf)
         lit = np.zeros(n, bool)
+        # Straight to embreex (through trimesh's scaling wrapper): the distance comes back
+        # with the hit, so no locations need recomputing from triangles.
+        embree = self.intersector._scene
+        first = embree.run(np.broadcast_to(origin, (n, 3)), directions, output=1)
+        ray = np.flatnonzero(first["primID"] >= 0)
         if len(ray) == 0:
             return value, depth, lit
-        depth[ray] = np.einsum("ij,ij->i", loc - origin, directions[ray])
+        tri = first["primID"][ray]
+        dist = first["tfar"][ray].astype(np.float64) / embree.scale
+        depth[ray] = dist
+        loc = origin + directions[ray] * dist[:, None]
         normal = self.normals[tri]
-        facing_away = np.einsum("ij,ij->i", normal, directions[ray]) > 0
-        normal[facing_away] *= -1.0
+        cos_view = np.einsum("ij,ij->i", normal, directions[ray])
+        normal[cos_view > 0] *= -1.0  # the side the camera sees
         cos_sun = normal @ sun
-        candidates = np.flatnonzero(cos_sun > 0)
         sunlit = np.zeros(len(ray), bool)
+        candidates = np.flatnonzero(cos_sun > 0)
         if len(candidates):
             starts = loc[candidates] + normal[candidates] * self.offset
-            blocked = self.intersector.intersects_any(starts, np.broadcast_to(sun, starts.shape))
-            sunlit[candidates[~blocked]] = True
+            occluded = embree.run(starts, np.broadcast_to(sun, starts.shape), query="OCCLUDED") >= 0
+            sunlit[candidates[~occluded]] = True
         direct = np.where(sunlit, cos_sun, 0.0)
+        footprint = None
+        if pixel_rad > 0:
+            footprint = dist * pixel_rad / np.maximum(np.abs(cos_view), 0.25)
         s = self.shading
-        value[ray] = 255.0 * self.albedo(loc) * (s.gain * direct + s.ambient)
+        value[ray] = 255.0 * self._albedo(loc, footprint) * (s.gain * direct + s.ambient)
         lit[ray] = sunlit
         return value, depth, lit
+
+    def _albedo(self, points: np.ndarray, footprint: np.ndarray | None) -> np.ndarray:
+        if footprint is not None and getattr(self.albedo, "band_limited", False):
+            return self.albedo(points, footprint)  # type: ignore[call-arg]
+        return self.albedo(points)
 
 
 BACKENDS = ("thread", "process")
@@ -95,9 +111,9 @@ def _init_worker(vertices: np.ndarray, faces: np.ndarray, albedo: AlbedoField, s
     _WORKER_SCENE = Scene(vertices, faces, albedo, shading)
 
 
-def _shade_in_worker(origin: np.ndarray, directions: np.ndarray, sun: np.ndarray):  # type: ignore[no-untyped-def]
+def _shade_in_worker(origin: np.ndarray, directions: np.ndarray, sun: np.ndarray, pixel_rad: float):  # type: ignore[no-untyped-def]
     assert _WORKER_SCENE is not None
-    return _WORKER_SCENE.shade(origin, directions, sun)
+    return _WORKER_SCENE.shade(origin, directions, sun, pixel_rad)
 
 
 class Renderer:
@@ -144,22 +160,23 @@ class Renderer:
         directions = camera.pixel_directions() @ np.asarray(r_cam_to_world, float).T
         origin = np.asarray(center, float)
         sun = np.asarray(sun, float) / np.linalg.norm(sun)
-        value, depth, lit = self._shade_all(origin, directions, sun)
+        value, depth, lit = self._shade_all(origin, directions, sun, 1.0 / max(camera.fx, camera.fy))
         if noise_seed is not None and self.shading.noise_dn > 0:
             value = value + np.random.default_rng(noise_seed).normal(0.0, self.shading.noise_dn, value.shape)
         shape = (camera.height, camera.width)
         image = np.clip(np.rint(value), 0, 255).astype(np.uint8).reshape(shape)
         return Render(image, depth.astype(np.float32).reshape(shape), lit.reshape(shape))
 
-    def _shade_all(self, origin: np.ndarray, directions: np.ndarray, sun: np.ndarray):  # type: ignore[no-untyped-def]
+    def _shade_all(self, origin: np.ndarray, directions: np.ndarray, sun: np.ndarray, pixel_rad: float):  # type: ignore[no-untyped-def]
         chunks = [directions[i:i + self.chunk_rays] for i in range(0, len(directions), self.chunk_rays)]
         if self.pool is None or self.backend == "thread":
             scene = self.scene
             assert scene is not None
             if self.pool is None:
-                parts = [scene.shade(origin, c, sun) for c in chunks]
+                parts = [scene.shade(origin, c, sun, pixel_rad) for c in chunks]
             else:
-                parts = list(self.pool.map(lambda c: scene.shade(origin, c, sun), chunks))
+                parts = list(self.pool.map(lambda c: scene.shade(origin, c, sun, pixel_rad), chunks))
         else:
-            parts = list(self.pool.map(_shade_in_worker, [origin] * len(chunks), chunks, [sun] * len(chunks)))
+            k = len(chunks)
+            parts = list(self.pool.map(_shade_in_worker, [origin] * k, chunks, [sun] * k, [pixel_rad] * k))
         return tuple(np.concatenate([p[k] for p in parts]) for k in range(3))

@@ -68,15 +68,17 @@ class AlbedoField:
     seed: int
     wavelength_m: float
     band_m: float
+    band_limited = True  # accepts a per-point pixel footprint
 
-    def __call__(self, points: np.ndarray) -> np.ndarray:
-        """Albedo at points [N, 3]. [N]"""
+    def __call__(self, points: np.ndarray, footprint: np.ndarray | None = None) -> np.ndarray:
+        """Albedo at points [N, 3]; `footprint` [N] (metres per pixel) leaves out detail
+        finer than a pixel resolves. [N]"""
         p = np.asarray(points, float)
         s = self.seed
-        mottle = fbm(p, s + 11, self.wavelength_m, octaves=7, persistence=0.62)
+        mottle = fbm(p, s + 11, self.wavelength_m, octaves=8, persistence=0.62, footprint=footprint)
         warp = fbm(p, s + 12, self.wavelength_m * 2, octaves=2)
         strata = np.sin(2 * np.pi * (p[:, 2] + 1.5 * self.band_m * warp) / self.band_m)
-        speck = fbm(p, s + 13, self.wavelength_m / 12, octaves=2)
+        speck = fbm(p, s + 13, self.wavelength_m / 12, octaves=2, footprint=footprint)
         spots = np.clip((np.abs(speck) - 0.25) * 2.5, 0.0, 1.0) * np.sign(speck)
         a = 0.42 + 0.55 * mottle + 0.06 * strata + 0.16 * spots
         return np.clip(a, 0.04, 0.96)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -48,17 +49,28 @@ class PinholeCamera:
                 "fx": self.fx, "fy": self.fy, "cx": self.cx, "cy": self.cy}
 
     def pixel_directions(self) -> np.ndarray:
-        """Unit ray directions in the camera frame for every pixel centre, row-major. [H·W, 3]"""
+        """Unit ray directions in the camera frame for every pixel centre, row-major. [H·W, 3]
+        (read-only; computed once per camera)"""
+        return _pixel_directions(self)
+
+    def _directions(self) -> np.ndarray:
         u = (np.arange(self.width) + 0.5 - self.cx) / self.fx
         v = (np.arange(self.height) + 0.5 - self.cy) / self.fy
         uu, vv = np.meshgrid(u, v)
         d = np.stack([uu.ravel(), vv.ravel(), np.ones(uu.size)], axis=1)
-        return d / np.linalg.norm(d, axis=1, keepdims=True)
+        d /= np.linalg.norm(d, axis=1, keepdims=True)
+        d.setflags(write=False)
+        return d
 
     def project(self, points_cam: np.ndarray) -> np.ndarray:
         """Camera-frame points [N, 3] (z > 0) to pixel coordinates (u, v) [N, 2]."""
         p = np.asarray(points_cam, float)
         return np.stack([self.fx * p[:, 0] / p[:, 2] + self.cx, self.fy * p[:, 1] / p[:, 2] + self.cy], axis=1)
+
+
+@lru_cache(maxsize=8)
+def _pixel_directions(camera: PinholeCamera) -> np.ndarray:
+    return camera._directions()
 
 
 def look_at(center: np.ndarray, target: np.ndarray) -> np.ndarray:
