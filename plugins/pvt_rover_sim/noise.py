@@ -74,7 +74,7 @@ def fbm(points: np.ndarray, seed: int, wavelength: float, octaves: int,
     (-1, 1) with an RMS of roughly 0.3. [N]
 
     `footprint` [N] (metres a pixel covers at each point) band-limits the sum: an octave
-    fades out between 4 and 2 pixels per wavelength and is not computed below, so a picture
+    fades out between 3 and 1.5 pixels per wavelength and is not computed below, so a picture
     shows no aliased sparkle (which would differ between views) and costs less."""
     points = np.asarray(points, float)
     total = np.zeros(len(points), np.float32)
@@ -88,7 +88,7 @@ def fbm(points: np.ndarray, seed: int, wavelength: float, octaves: int,
         if footprint is None:
             total += amplitude * value_noise((points * scale) @ turn + shift, seed + 1013 * octave)
         else:
-            weight = np.clip(1.0 / (scale * footprint) * 0.5 - 1.0, 0.0, 1.0)  # 1 at ≥ 4 px, 0 at ≤ 2 px
+            weight = np.clip(1.0 / (scale * footprint) / 1.5 - 1.0, 0.0, 1.0)  # 1 at ≥ 3 px, 0 at ≤ 1.5 px
             keep = np.flatnonzero(weight > 0)
             if len(keep) == 0:
                 break
