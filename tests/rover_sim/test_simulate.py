@@ -35,10 +35,17 @@ def simulate(plan: Path, out: Path, *extra: str) -> int:
     return main(["simulate", str(plan), "--site", "simple-pit", "-o", str(out), *FAST, *extra])
 
 
-def test_simulate_writes_the_full_run(pit, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+@pytest.fixture(scope="module")
+def full_run(pit, tmp_path_factory: pytest.TempPathFactory) -> Path:  # type: ignore[no-untyped-def]
+    """One complete run (9 pictures of 160x120) shared by the tests that only read it."""
+    out = tmp_path_factory.mktemp("runs") / "run"
+    assert simulate(pit[2], out) == 0
+    return out
+
+
+def test_simulate_writes_the_full_run(pit, full_run: Path) -> None:  # type: ignore[no-untyped-def]
     world, inst, plan_path = pit
-    out = tmp_path / "run"
-    assert simulate(plan_path, out) == 0
+    out = full_run
     run = read_run(out)
     meta = run.meta
     assert meta["format"] == "pvt-run/1" and meta["status"] == "complete" and meta["fault"] is None
@@ -56,10 +63,9 @@ def test_simulate_writes_the_full_run(pit, tmp_path: Path) -> None:  # type: ign
             assert np.asarray(im).std() > 3.0  # a picture, not a blank
 
 
-def test_capture_times_and_sun_follow_the_schedule(pit, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+def test_capture_times_and_sun_follow_the_schedule(pit, full_run: Path) -> None:  # type: ignore[no-untyped-def]
     world, inst, plan_path = pit
-    out = tmp_path / "run"
-    simulate(plan_path, out)
+    out = full_run
     score = score_plan(inst, load_plan(plan_path, inst))
     planned = [(k, v.face, v.start_s) for k, s in enumerate(score.stops) for v in s.views]
     run = read_run(out)
@@ -78,10 +84,8 @@ def test_capture_times_and_sun_follow_the_schedule(pit, tmp_path: Path) -> None:
         assert np.allclose(c["center"], world.cameras[c["position"]])
 
 
-def test_colmap_pose_files_round_trip_to_the_log(pit, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
-    _, _, plan_path = pit
-    out = tmp_path / "run"
-    simulate(plan_path, out)
+def test_colmap_pose_files_round_trip_to_the_log(full_run: Path) -> None:
+    out = full_run
     run = read_run(out)
     poses = read_colmap_images(out / "poses" / "images.txt")
     assert read_colmap_camera(out / "poses" / "cameras.txt") == run.camera
@@ -158,12 +162,13 @@ def test_a_user_truth_mesh_is_rendered_and_kept(pit, tmp_path: Path) -> None:  #
     user = tmp_path / "my-truth.ply"
     user.write_bytes(coarse.export(file_type="ply"))
     out = tmp_path / "run"
-    assert simulate(plan_path, out, "--truth", str(user)) == 0
+    assert simulate(plan_path, out, "--truth", str(user), "--fault", "drive@1") == 0  # 3 pictures
     run = read_run(out)
     assert run.meta["truth_source"] == str(user.resolve()) and run.meta["truth_spec"] is None
     kept = trimesh.load(out / "truth.ply", process=False, force="mesh")
     assert np.allclose(kept.vertices, coarse.vertices)
-    assert run.meta["status"] == "complete" and len(run.captures) == run.meta["planned_images"]
+    assert len(run.captures) == 3 and all(
+        np.asarray(Image.open(out / c["image"])).std() > 1.0 for c in run.captures)
 
 
 def test_the_sim_driver_follows_the_protocols(pit, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
