@@ -117,8 +117,9 @@ def _shade_in_worker(origin: np.ndarray, directions: np.ndarray, sun: np.ndarray
 
 
 class Renderer:
-    """Renders pictures of a truth terrain. Use as a context manager (or call `close`) so
-    the worker processes end with the run."""
+    """Renders pictures of a truth terrain with `workers` threads (`backend="thread"`) or
+    processes (`"process"`); one worker renders in the calling thread. Use as a context
+    manager (or call `close`) so the pool ends with the run."""
 
     def __init__(self, truth: TruthTerrain, shading: Shading | None = None, workers: int = 1,
                  chunk_rays: int = 1 << 15, backend: str = "thread") -> None:
