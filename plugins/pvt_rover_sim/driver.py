@@ -63,6 +63,7 @@ class SimRover:
         Option("boulders", int, -1, "boulders on the truth terrain (-1: the default for the feature)", minimum=-1),
         Option("ambient", float, 0.04, "ambient light, fraction of full scale", minimum=0.0, maximum=1.0),
         Option("noise_dn", float, 1.5, "sensor noise σ in 8-bit counts", minimum=0.0),
+        Option("smooth", bool, False, "smooth shading (interpolated vertex normals) instead of flat"),
     )
 
     def open(self, mission: RoverMission) -> SimDriver:
@@ -91,7 +92,8 @@ class SimDriver:
         self.fault_at = parse_fault(mission.options.get("fault"))
         self.truth = mission_truth(mission)
         opts = mission.options
-        shading = Shading(ambient=float(opts.get("ambient", 0.04)), noise_dn=float(opts.get("noise_dn", 1.5)))
+        shading = Shading(ambient=float(opts.get("ambient", 0.04)), noise_dn=float(opts.get("noise_dn", 1.5)),
+                          smooth_normals=bool(opts.get("smooth", False)))
         self.renderer = Renderer(self.truth, shading, workers=int(opts.get("workers", 2)),
                                  backend=str(opts.get("backend", "thread")))
         self.service_s = float(mission.instance.rover.service_s)

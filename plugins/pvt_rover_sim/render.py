@@ -1,7 +1,8 @@
 """Rendering the truth terrain by ray casting with embree (trimesh's embree intersector).
 
-Per pixel: the primary ray's first hit; the hit triangle's normal (turned toward the
-camera); a shadow ray toward the sun; Lambertian shading
+Per pixel: the primary ray's first hit; the hit triangle's normal (flat shading: the
+truth mesh as it is; `Shading(smooth_normals=True)` interpolates vertex normals instead,
+keeping creases sharper than 30°), turned toward the camera; a shadow ray toward the sun; Lambertian shading
 `DN = 255 · albedo · (gain · max(0, n·s) · lit + ambient)`; Gaussian sensor noise; 8 bits.
 Rays that hit nothing see black sky. The rays are split into chunks; with `workers > 1` the
 chunks go to a pool: threads sharing one embree scene (embreex releases the GIL during a
@@ -25,11 +26,14 @@ from pvt_rover_sim.truth import AlbedoField, TruthTerrain
 class Shading:
     """Exposure and sensor model. `gain`: DN fraction of full scale for albedo 1 lit head
     on; `ambient`: fraction for any surface (fill light scattered off the terrain);
-    `noise_dn`: Gaussian sensor noise, DN (σ)."""
+    `noise_dn`: Gaussian sensor noise, DN (σ); `smooth_normals`: interpolate vertex normals
+    (looks less faceted close up, but shades a smoother surface than the truth mesh is, and
+    gives SIFT about half the verified matches: 269 against 541 on the pit-24 pair)."""
 
     ambient: float = 0.04
     gain: float = 0.9
     noise_dn: float = 1.5
+    smooth_normals: bool = False
 
 
 @dataclass(frozen=True)
@@ -50,6 +54,7 @@ class Scene:
             raise RuntimeError("embree is not available: install embreex (a hard dependency of pvt)")
         self.mesh = trimesh.Trimesh(vertices, faces, process=False)
         self.normals = np.asarray(self.mesh.face_normals)
+        self.corner_normals = _corner_normals(self.mesh) if shading.smooth_normals else None
         self.intersector = trimesh.ray.ray_pyembree.RayMeshIntersector(self.mesh)
         self.albedo = albedo
         self.shading = shading
@@ -77,14 +82,18 @@ class Scene:
         dist = first["tfar"][ray].astype(np.float64) / embree.scale
         depth[ray] = dist
         loc = origin + directions[ray] * dist[:, None]
-        normal = self.normals[tri]
-        cos_view = np.einsum("ij,ij->i", normal, directions[ray])
-        normal[cos_view > 0] *= -1.0  # the side the camera sees
+        geometric = self.normals[tri]
+        cos_view = np.einsum("ij,ij->i", geometric, directions[ray])
+        side = np.where(cos_view > 0, -1.0, 1.0)[:, None]  # the side the camera sees
+        geometric = geometric * side
+        normal = geometric
+        if self.corner_normals is not None:
+            normal = _interpolate(self.corner_normals[tri], first["u"][ray], first["v"][ray]) * side
         cos_sun = normal @ sun
         sunlit = np.zeros(len(ray), bool)
-        candidates = np.flatnonzero(cos_sun > 0)
+        candidates = np.flatnonzero((cos_sun > 0) & (geometric @ sun > -0.2))
         if len(candidates):
-            starts = loc[candidates] + normal[candidates] * self.offset
+            starts = loc[candidates] + geometric[candidates] * self.offset
             occluded = embree.run(starts, np.broadcast_to(sun, starts.shape), query="OCCLUDED") >= 0
             sunlit[candidates[~occluded]] = True
         direct = np.where(sunlit, cos_sun, 0.0)
@@ -100,6 +109,28 @@ class Scene:
         if footprint is not None and getattr(self.albedo, "band_limited", False):
             return self.albedo(points, footprint)  # type: ignore[call-arg]
         return self.albedo(points)
+
+
+SMOOTH_MAX_DEG = 30.0  # corners sharper than this keep the face normal (creases stay sharp)
+
+
+def _corner_normals(mesh: trimesh.Trimesh) -> np.ndarray:
+    """Per triangle corner, the vertex normal (for smooth shading of the rough surfaces),
+    or the face normal where they differ by more than SMOOTH_MAX_DEG. [F, 3, 3]"""
+    face_n = np.asarray(mesh.face_normals)
+    corner = np.asarray(mesh.vertex_normals)[np.asarray(mesh.faces)]
+    crease = np.einsum("fck,fk->fc", corner, face_n) < np.cos(np.radians(SMOOTH_MAX_DEG))
+    corner[crease] = np.repeat(face_n[:, None, :], 3, axis=1)[crease]
+    return corner
+
+
+def _interpolate(corners: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Unit normals from corner normals [N, 3, 3] at embree's barycentrics (u, v): the hit is
+    (1 − u − v)·p0 + u·p1 + v·p2. [N, 3]"""
+    u = u.astype(np.float64)[:, None]
+    v = v.astype(np.float64)[:, None]
+    n = (1.0 - u - v) * corners[:, 0] + u * corners[:, 1] + v * corners[:, 2]
+    return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
 
 
 BACKENDS = ("thread", "process")

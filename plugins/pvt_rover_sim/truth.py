@@ -25,7 +25,7 @@ from scipy.spatial import cKDTree
 from pvt_app.geometry.faces import CoarseModel
 from pvt_rover_sim.noise import fbm
 
-TRUTH_VERSION = 3  # bump when the construction changes: old cache entries no longer match
+TRUTH_VERSION = 4  # bump when the construction changes: old cache entries no longer match
 
 
 @dataclass(frozen=True)
@@ -119,10 +119,13 @@ def build_truth(model: CoarseModel, spec: TruthSpec, seed: int) -> tuple[trimesh
         coarse.vertices, coarse.faces, spec.edge_m, max_iter=14, return_index=True)
     rough = trimesh.Trimesh(verts, tris, process=False)
     rough.merge_vertices()  # split edges leave duplicate midpoints
-    normals = _coarse_normals(rough, np.asarray(coarse.face_normals)[source])
+    tri_normals = np.asarray(coarse.face_normals)[source]
+    normals = _coarse_normals(rough, tri_normals)
+    on_wall = np.zeros(len(rough.vertices), bool)
+    on_wall[np.asarray(rough.faces)[np.abs(tri_normals[:, 2]) < 0.7].ravel()] = True
     rms = _displace(rough, normals, spec, seed)
     if spec.talus_width_m > 0:
-        _talus(rough, normals, spec, seed)
+        _talus(rough, normals, on_wall, spec, seed)
     parts = [rough]
     if spec.ground_radius_m > 0 and model.footprint is not None:
         parts.append(_ground(model, spec, seed, hole=_is_pit(model)))
@@ -160,12 +163,14 @@ def _displace(mesh: trimesh.Trimesh, normals: np.ndarray, spec: TruthSpec, seed:
     return float(np.sqrt(np.mean(offset[wall] ** 2))) if wall.any() else 0.0
 
 
-def _talus(mesh: trimesh.Trimesh, normals: np.ndarray, spec: TruthSpec, seed: int) -> None:
+def _talus(mesh: trimesh.Trimesh, normals: np.ndarray, on_wall: np.ndarray, spec: TruthSpec, seed: int) -> None:
     """Raise floor vertices near the foot of the walls into a scree apron at the talus slope:
-    height (width − d)·tan(slope) at horizontal distance d from the nearest wall foot."""
+    height (width − d)·tan(slope) at horizontal distance d from the nearest wall foot.
+    Vertices of wall triangles stay put (the wall runs on down behind the scree), so no wall
+    triangle is stretched."""
     v = np.asarray(mesh.vertices, float).copy()
-    wall = np.abs(normals[:, 2]) < 0.7
-    floor = normals[:, 2] > 0.7
+    wall = on_wall
+    floor = (normals[:, 2] > 0.7) & ~on_wall
     if not wall.any() or not floor.any():
         return
     z_floor = float(np.median(v[floor, 2]))

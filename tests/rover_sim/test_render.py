@@ -115,3 +115,25 @@ def test_two_worker_processes_render_the_same_picture() -> None:
         b = two.render(CAM, center, r, sun, noise_seed=7)
     assert np.array_equal(a.image, b.image)
     assert np.array_equal(a.lit, b.lit)
+
+
+def test_smooth_shading_keeps_creases_and_blends_gentle_bends() -> None:
+    """A box's corners are creases (its faces keep their own normals); a finely tessellated
+    sphere shades smoothly: neighbouring pixels differ less than with flat facets."""
+    sun = np.array([0.5, -0.5, 0.707])
+    center = np.array([0.0, -6.0, 2.0])
+    r = look_at(center, np.zeros(3))
+    ball = trimesh.creation.icosphere(subdivisions=2, radius=1.5)
+    flat_img, smooth_img = (
+        Renderer(scene(ball), Shading(ambient=0.05, noise_dn=0.0, smooth_normals=s)).render(CAM, center, r, sun, None).image
+        for s in (False, True)
+    )
+    hit = flat_img > 0
+    jumps = [np.abs(np.diff(img.astype(float), axis=1))[hit[:, 1:] & hit[:, :-1]].mean() for img in (flat_img, smooth_img)]
+    assert jumps[1] < jumps[0]
+    box = trimesh.creation.box(extents=[2.0, 2.0, 2.0])
+    flat_box, smooth_box = (
+        Renderer(scene(box), Shading(ambient=0.05, noise_dn=0.0, smooth_normals=s)).render(CAM, center, r, sun, None).image
+        for s in (False, True)
+    )
+    assert np.array_equal(flat_box, smooth_box)
