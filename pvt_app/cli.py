@@ -364,6 +364,48 @@ def cmd_bench_optw(args: argparse.Namespace) -> int:
     return run(args)
 
 
+def cmd_bench_render(args: argparse.Namespace) -> int:
+    from pvt_rover_sim.bench import bench_render, bench_render_text, parse_configs
+
+    from pvt_app.rover.execute import parse_pixels
+
+    try:
+        counts = tuple(int(x) for x in args.images.split(","))
+    except ValueError:
+        raise InputError(None, "--images", f"expected batch sizes such as 16,32, got {args.images!r}") from None
+    pixels = parse_pixels(args.pixels)
+    assert pixels is not None
+    result = bench_render(args.site, pixels, counts, args.repeat, parse_configs(args.configs))
+    _emit(args, result, bench_render_text(result))
+    return 0
+
+
+def _driver_option(text: str) -> tuple[str, Any]:
+    name, sep, value = text.partition("=")
+    if not sep or not name:
+        raise InputError(None, "--option", f"expected NAME=VALUE, got {text!r}")
+    try:
+        return name.replace("-", "_"), json.loads(value)
+    except json.JSONDecodeError:
+        return name.replace("-", "_"), value
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from pvt_app.rover.execute import parse_pixels, simulate
+
+    options: dict[str, Any] = dict(_driver_option(text) for text in args.option or [])
+    for name in ("truth", "fault", "workers"):
+        value = getattr(args, name)
+        if value is not None:
+            options[name] = value
+    outcome = simulate(args.plan, args.site, args.output, driver_name=args.driver, seed=args.seed,
+                       pixels=parse_pixels(args.pixels), options=options, overwrite=args.overwrite,
+                       progress=None if args.quiet else (lambda line: print(line, file=sys.stderr)))
+    faults = "".join(f"\n  fault: {f['kind']} at stop {f['stop']}: {f['message']}" for f in outcome.faults)
+    print(f"{outcome.status}: {outcome.images} of {outcome.planned_images} images in {outcome.run_dir}{faults}")
+    return 0
+
+
 # ---------------------------------------------------------------------------------------
 
 
@@ -493,6 +535,29 @@ def build_parser() -> argparse.ArgumentParser:
         sn.add_argument("rest", nargs="*")
     else:
         add_site_new_arguments(sn)
+    br = bsub.add_parser("render", help="simulated-rover rendering time, serial vs two workers")
+    br.set_defaults(func=cmd_bench_render)
+    try:
+        from pvt_rover_sim.bench import add_bench_render_arguments
+    except ImportError:  # the simulated rover is a plugin; the command says so when used
+        br.add_argument("rest", nargs="*")
+    else:
+        add_bench_render_arguments(br)
+
+    sp = add("simulate", cmd_simulate, "execute a plan with a rover driver (default: the simulated rover)")
+    sp.add_argument("plan", help="plan JSON (pvt-plan/1) made for the site's instance")
+    sp.add_argument("--site", default=DEFAULT_SITE, help=f"site file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("-o", "--output", required=True, help="run folder to write (empty or new)")
+    sp.add_argument("--seed", type=int, default=0, help="truth terrain and sensor noise seed")
+    sp.add_argument("--pixels", help="WIDTHxHEIGHT instead of the site camera's (same fields of view)")
+    sp.add_argument("--truth", help="a truth mesh file (site metres) instead of the generated terrain")
+    sp.add_argument("--fault", help="inject a fault: drive@K or image@K (K a 0-based stop index)")
+    sp.add_argument("--workers", type=int, help="render processes (default 2)")
+    sp.add_argument("--driver", default="sim", help="rover driver (default sim)")
+    sp.add_argument("--option", action="append", metavar="NAME=VALUE",
+                    help="a driver option (repeatable), e.g. detail=0.5 or ambient=0.02")
+    sp.add_argument("--overwrite", action="store_true", help="replace a previous run in the folder")
+    sp.add_argument("-q", "--quiet", action="store_true", help="no per-image progress lines")
     return p
 
 
