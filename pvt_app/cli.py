@@ -266,6 +266,12 @@ def cmd_bench_optw(args: argparse.Namespace) -> int:
     return run(args)
 
 
+def cmd_thresholds(args: argparse.Namespace) -> int:
+    from pvt_app.thresholds.cli import cmd_thresholds as run
+
+    return run(args)
+
+
 # ---------------------------------------------------------------------------------------
 
 
@@ -349,6 +355,11 @@ def build_parser() -> argparse.ArgumentParser:
     from pvt_app.bench.optw import add_bench_optw_arguments
 
     add_bench_optw_arguments(bo)
+
+    sp = add("thresholds", cmd_thresholds, "Chapter 4 calculator: thresholds from camera, resolution and lab data")
+    from pvt_app.thresholds.cli import add_thresholds_arguments
+
+    add_thresholds_arguments(sp)
     return p
 
 

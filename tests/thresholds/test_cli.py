@@ -1,0 +1,77 @@
+"""`pvt thresholds`: the calculator's output, a filled site that loads, and bad input."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from pvt_app.cli import main
+from pvt_app.site import load_site
+from pvt_app.thresholds.detectability import fit_detectability
+
+
+def run(capsys, *argv):
+    code = main(["thresholds", *argv])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_json_report_for_the_lab_camera(capsys):
+    code, out, _ = run(capsys, "--resolution", "0.1", "--camera", "canon-t3-100mm", "--json")
+    data = json.loads(out)
+    assert code == 0
+    assert data["max_distance_straight_m"] == pytest.approx(645.8, abs=0.1)
+    assert data["min_relative_view_deg"] == 5.0  # Table 4.2 at the default 0.2 px
+    assert round(data["ceilings"]["relative_view_max_deg"]) == 15  # §4.4.3 at 5 %
+    assert data["illumination"] is None and any("detectability" in w for w in data["warnings"])
+
+
+@pytest.fixture
+def detect_file(tmp_path):
+    rng = np.random.default_rng(1)
+    v, i = rng.uniform(0, 60, 100), rng.uniform(0, 90, 100)
+    fit = fit_detectability(v, i, (1 - ((i - 57.0) / 33.0) ** 2) * (1 - v / 200))
+    path = tmp_path / "detect.json"
+    path.write_text(json.dumps({"detectability": fit.to_json()}))
+    return path
+
+
+@pytest.mark.parametrize("site", ["simple-pit", "mesh-rock", "fig-3-5-pit"])
+def test_filled_site_loads_and_carries_the_numbers(capsys, tmp_path, detect_file, site):
+    out = tmp_path / "sub" / "filled.yaml"
+    code, text, _ = run(capsys, "--resolution", "0.05", "--site", site, "--localisation-px", "0.3",
+                        "--match-pct", "20", "--distance", "10", "--detectability", str(detect_file),
+                        "-o", str(out))
+    assert code == 0 and f"wrote {out}" in text
+    filled = load_site(out).site
+    t = filled.thresholds
+    assert t.relative_view_deg[0] == 7.0  # Table 4.2 at 0.3 px
+    assert filled.camera.target_resolution_m == 0.05
+    if t.angle_mode == "vector":
+        assert t.illumination_deg[0] < 57.0 < t.illumination_deg[1]
+        assert 0 < t.view_max_deg < 90
+    raw = yaml.safe_load(out.read_text())
+    if "path" in raw["coarse_model"]:  # the mesh still resolves from the copy's folder
+        assert (out.parent / raw["coarse_model"]["path"]).resolve().is_file()
+
+
+def test_bad_input_is_one_line_exit_2(capsys, tmp_path):
+    code, _, err = run(capsys, "--resolution", "0.1", "--camera", "nikon-d90")
+    assert code == 2 and "canon-t3-100mm" in err and "nikon-d90" in err
+    code, _, err = run(capsys, "--resolution", "0")
+    assert code == 2 and "--resolution" in err and "> 0" in err
+    code, _, err = run(capsys, "--camera", "canon-t3-100mm")
+    assert code == 2 and "--resolution" in err
+    code, _, err = run(capsys, "--resolution", "0.1", "--camera", "site")
+    assert code == 2 and "--site" in err
+    code, _, err = run(capsys, "--resolution", "0.1", "-o", str(tmp_path / "x.yaml"))
+    assert code == 2 and "--site" in err and not (tmp_path / "x.yaml").exists()
+    code, _, err = run(capsys, "--resolution", "0.05", "--site", "simple-pit", "--distance", "40",
+                       "-o", str(tmp_path / "x.yaml"))
+    assert code == 2 and "--distance" in err and "14.78 m" in err and not (tmp_path / "x.yaml").exists()
+    code, _, err = run(capsys, "--resolution", "0.1", "--match-pct", "120")
+    assert code == 2 and "(0, 100)" in err
+    assert err.count("\n") == 1 and "Traceback" not in err
