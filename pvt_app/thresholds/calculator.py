@@ -41,6 +41,7 @@ class CalculatorInputs:
     view_max_deg: float | None = None
     detectability: DetectabilityFit | None = None
     detect_pct: float = DEFAULT_DETECT_PCT
+    detectability_source: str = ""
 
 
 @dataclass(frozen=True)
@@ -78,6 +79,7 @@ class ThresholdReport:
             "k_view": self.decay.k_view, "k_illum": self.decay.k_illum,
             "ceilings": asdict(self.ceilings),
             "illumination": None if self.illumination is None else asdict(self.illumination),
+            "detectability_source": self.inputs.detectability_source or None,
             "warnings": list(self.warnings),
         }
 
@@ -120,7 +122,7 @@ def _warnings(inputs: CalculatorInputs, min_rel: float, ceilings: Ceilings,
     if view_max == 0.0:
         out.append(f"even straight on, {inputs.distance_m:g} m is beyond eq. 4.1's distance for this resolution")
     if inputs.detectability is None:
-        out.append("no detectability surface (--detectability FILE): the illumination interval is not computed")
+        out.append("no detectability surface (--detectability none): the illumination interval is not computed")
     elif illum is None:
         out.append(f"the detectability surface never reaches {inputs.detect_pct:g} % of its peak")
     return tuple(out)
@@ -149,6 +151,6 @@ def report_text(rep: ThresholdReport) -> str:
         il = rep.illumination
         lines.append(f"illumination interval for ≥ {il.target_pct:g} % of peak detections at view ≤ "
                      f"{il.view_max_deg:.1f}° (§4.4.2): [{il.min_deg:.1f}°, {il.max_deg:.1f}°] "
-                     f"(peak at {il.peak_illum_deg:.1f}°)")
+                     f"(peak at {il.peak_illum_deg:.1f}°; surface: {i.detectability_source or 'given'})")
     lines += [f"warning: {w}" for w in rep.warnings]
     return "\n".join(lines)

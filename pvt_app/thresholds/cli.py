@@ -23,8 +23,9 @@ def add_thresholds_arguments(sp: argparse.ArgumentParser) -> None:
     sp.add_argument("--localisation-px", type=float, default=0.2,
                     help="feature localisation precision, pixels (default 0.2)")
     sp.add_argument("--distance", type=float, help="expected viewing distance, m: sets the max view angle (eq. 4.2)")
-    sp.add_argument("--detectability", help="detection-rate surface: JSON from `pvt thresholds lab -o`, or a CSV "
-                    "of view_deg, illumination_deg, features_per_px")
+    sp.add_argument("--detectability", help="detection-rate surface: JSON from `pvt thresholds lab -o`, a CSV of "
+                    "view_deg, illumination_deg, features_per_px, or 'none' (default: the surface of the in-silico "
+                    "lab's default run, a synthetic rock)")
     sp.add_argument("--detect-pct", type=float, default=60.0,
                     help="target percent of the peak detection rate for the illumination interval (default 60)")
     sp.add_argument("--site", help="site file or built-in name: its camera and thresholds")
@@ -91,15 +92,17 @@ def _inputs(args: argparse.Namespace, loaded):  # type: ignore[no-untyped-def]
         raise InputError("--rock", None, f"expected one of {', '.join(TABLE_4_1)}, got {args.rock!r}")
     site_cam = site_camera(loaded.site.camera) if loaded is not None else None
     camera = camera_by_name(args.camera or ("site" if loaded is not None else "canon-t3-100mm"), site_cam)
-    detect = None
-    if args.detectability:
-        from pvt_app.thresholds.detectability import load_detectability
+    detect, source = None, ""
+    if args.detectability != "none":
+        from pvt_app.thresholds.detectability import default_detectability, load_detectability
 
-        detect = load_detectability(args.detectability)
+        detect = load_detectability(args.detectability) if args.detectability else default_detectability()
+        source = args.detectability or "the in-silico lab's default run (a synthetic rock; give your own)"
     view_max = None
     if loaded is not None and loaded.site.thresholds.angle_mode == "vector":
         view_max = loaded.site.thresholds.view_max_deg
     return CalculatorInputs(camera=camera, resolution_m=args.resolution, p_ratio=args.p_ratio,
                             match_pct=args.match_pct, localisation_px=args.localisation_px, rock=args.rock,
                             distance_m=args.distance, relative_view_max_deg=args.relative_view_max,
-                            view_max_deg=view_max, detectability=detect, detect_pct=args.detect_pct)
+                            view_max_deg=view_max, detectability=detect, detect_pct=args.detect_pct,
+                            detectability_source=source)

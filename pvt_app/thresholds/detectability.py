@@ -112,6 +112,16 @@ def _crossing(x: np.ndarray, y: np.ndarray, inside: int, outside: int, target: f
     return float(x[inside] + t * (x[outside] - x[inside]))
 
 
+#: The surface fitted by `pvt thresholds lab -o lab_default.json` (default grid, seed 0):
+#: a synthetic rock, shipped so the calculator has a surface when the user gives none.
+DEFAULT_SURFACE = Path(__file__).with_name("lab_default.json")
+
+
+def default_detectability() -> DetectabilityFit:
+    """The in-silico lab's surface (see `DEFAULT_SURFACE`)."""
+    return load_detectability(DEFAULT_SURFACE)
+
+
 def load_detectability(path: str | Path) -> DetectabilityFit:
     """A surface from `pvt thresholds lab -o FILE.json`, or samples from a CSV with columns
     `view_deg, illumination_deg, features_per_px` (one image per row) to fit here."""

@@ -47,6 +47,7 @@ class LabGrid:
     distance_m: float = 1.35
     face_half_m: float = 0.12
     fov_deg: float = 16.0
+    mixed_pairs: int = 1500
 
     def suns(self) -> list[tuple[float, float]]:
         """(illumination, azimuth) pairs; an overhead sun only once."""
@@ -195,7 +196,7 @@ def run_lab(grid: LabGrid = GRIDS["default"], terrain: Terrain = Terrain(), seed
             if progress:
                 progress(f"picture {k + 1}/{len(jobs)}: view {view:g}°, sun {illum:g}° @ {az:g}°: "
                          f"{pictures[-1].n_features} features")
-    pairs = [match_pair(pictures, i, j, camera) for i in range(len(pictures)) for j in range(i + 1, len(pictures))]
+    pairs = [match_pair(pictures, i, j, camera) for i, j in lab_pairs(pictures, grid.mixed_pairs, seed)]
     decay = fit_match_decay(np.array([p.relative_view_deg for p in pairs]),
                             np.array([p.relative_illum_deg for p in pairs]), np.array([p.match_pct for p in pairs]))
     detect = None
@@ -235,13 +236,27 @@ def _picture(shot, camera, center, rot, grid: LabGrid, view: float, illum: float
                    center, rot)
 
 
+def lab_pairs(pictures: list[Picture], mixed: int, seed: int) -> list[tuple[int, int]]:
+    """Pairs (i < j) to match: all that share a view or a sun, plus `mixed` others at random."""
+    shared, other = [], []
+    for i in range(len(pictures)):
+        for j in range(i + 1, len(pictures)):
+            a, b = pictures[i], pictures[j]
+            same_sun = a.illum_deg == b.illum_deg and (a.illum_deg == 0 or a.sun_azimuth_deg == b.sun_azimuth_deg)
+            (shared if a.view_deg == b.view_deg or same_sun else other).append((i, j))
+    if len(other) > mixed:
+        keep = np.random.default_rng([seed, 77]).choice(len(other), mixed, replace=False)
+        other = [other[k] for k in sorted(keep)]
+    return shared + other
+
+
 def match_pair(pictures: list[Picture], i: int, j: int, camera) -> PairResult:  # type: ignore[no-untyped-def]
     """Ratio-test mutual matches between pictures i and j that the true geometry confirms."""
     a, b = pictures[i], pictures[j]
     rel_view = math.degrees(math.acos(float(np.clip(a.view_dir @ b.view_dir, -1, 1))))
     rel_illum = math.degrees(math.acos(float(np.clip(a.sun_dir @ b.sun_dir, -1, 1))))
     fewer = min(a.n_features, b.n_features)
-    if fewer < 2 or max(a.n_features, b.n_features) < 2:
+    if fewer < 2:
         return PairResult(i, j, rel_view, rel_illum, 0, 0.0)
     ia, ib = _mutual_ratio_matches(a.desc, b.desc)
     good = (np.linalg.norm(_reprojection_px(a.points[ia], b, camera) - b.xy[ib], axis=1) <= REPROJECTION_PX) & \
@@ -252,12 +267,15 @@ def match_pair(pictures: list[Picture], i: int, j: int, camera) -> PairResult:  
 
 def _mutual_ratio_matches(da: np.ndarray, db: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Indices of descriptor pairs that are each other's nearest neighbour and pass the ratio test."""
-    dist = np.sqrt(np.maximum(2.0 - 2.0 * (da @ db.T), 0.0))
-    ab = np.argsort(dist, axis=1)[:, :2]
-    best_ab = ab[:, 0]
+    sim = da @ db.T  # cosine similarity; distance = sqrt(2 − 2·sim) falls as it grows
     rows = np.arange(len(da))
-    passes = dist[rows, ab[:, 0]] < RATIO * dist[rows, ab[:, 1]]
-    best_ba = np.argmin(dist, axis=0)
+    best_ba = np.argmax(sim, axis=0)
+    best_ab = np.argmax(sim, axis=1)
+    first = sim[rows, best_ab]
+    sim[rows, best_ab] = -np.inf
+    second = sim.max(axis=1) if sim.shape[1] > 1 else np.full(len(da), -1.0)
+    d1, d2 = (np.sqrt(np.maximum(2.0 - 2.0 * x, 0.0)) for x in (first, second))
+    passes = d1 < RATIO * d2
     mutual = best_ba[best_ab] == rows
     keep = passes & mutual
     return rows[keep], best_ab[keep]

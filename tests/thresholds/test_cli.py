@@ -20,7 +20,8 @@ def run(capsys, *argv):
 
 
 def test_json_report_for_the_lab_camera(capsys):
-    code, out, _ = run(capsys, "--resolution", "0.1", "--camera", "canon-t3-100mm", "--json")
+    code, out, _ = run(capsys, "--resolution", "0.1", "--camera", "canon-t3-100mm", "--detectability", "none",
+                       "--json")
     data = json.loads(out)
     assert code == 0
     assert data["max_distance_straight_m"] == pytest.approx(645.8, abs=0.1)
@@ -75,3 +76,20 @@ def test_bad_input_is_one_line_exit_2(capsys, tmp_path):
     code, _, err = run(capsys, "--resolution", "0.1", "--match-pct", "120")
     assert code == 2 and "(0, 100)" in err
     assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_component_form_site_keeps_its_form_and_comments(capsys, tmp_path, detect_file):
+    from pvt_app.site.loader import resolve_site
+
+    text = resolve_site("simple-pit").read_text().replace("thresholds: section-3.3", "thresholds: table-5.1")
+    src = tmp_path / "components.yaml"
+    src.write_text(text)
+    out = tmp_path / "out.yaml"
+    code, _, _ = run(capsys, "--resolution", "0.05", "--site", str(src), "--detectability", str(detect_file),
+                     "-o", str(out))
+    assert code == 0
+    t = load_site(out).site.thresholds
+    assert t.angle_mode == "components"
+    assert t.relative_view_deg[0] == 5.0 and t.relative_view_max_deg[0] == pytest.approx(14.5, abs=0.05)
+    assert 30 < t.illumination_min_deg < 57 and t.illumination_max_deg == (63.0, 63.0)  # kept
+    assert "# " in out.read_text() and out.read_text().splitlines()[0] == text.splitlines()[0]
