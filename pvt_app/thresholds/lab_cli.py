@@ -26,6 +26,7 @@ def add_lab_arguments(sp: argparse.ArgumentParser) -> None:
     sp.add_argument("--view-max", type=float, default=43.0, help="crop for the illumination interval, deg")
     sp.add_argument("--detect-pct", type=float, default=60.0, help="target percent of peak detections")
     sp.add_argument("-o", "--output", help="write the fits (and the detectability surface) as JSON here")
+    sp.add_argument("--save-surface", help="write only the detectability surface (pvt-detectability/1) here")
     sp.add_argument("--json", action="store_true")
     sp.add_argument("-q", "--quiet", action="store_true", help="no per-picture progress lines")
 
@@ -82,6 +83,8 @@ def cmd_lab(args: argparse.Namespace) -> int:
         from pvt_app.fileio import write_json_atomic
 
         write_json_atomic(args.output, data)
+    if args.save_surface:
+        _save_surface(args, data)
     if args.json:
         print(json.dumps(data, indent=1))
     else:
@@ -89,6 +92,18 @@ def cmd_lab(args: argparse.Namespace) -> int:
         if args.output:
             print(f"wrote {args.output} (use it with: pvt thresholds --detectability {args.output} …)")
     return 0
+
+
+def _save_surface(args: argparse.Namespace, data: dict[str, Any]) -> None:
+    from pvt_app.fileio import write_json_atomic
+
+    if data["detectability"] is None:
+        raise InputError("--save-surface", None, "expected at least 10 pictures to fit a surface")
+    surface = dict(data["detectability"])
+    surface["provenance"] = {"grid": data["grid"], "terrain": data["terrain"], "seed": data["seed"],
+                             "k_view": data["fit"]["k_view"], "k_illum": data["fit"]["k_illum"],
+                             "made_by": "pvt thresholds lab"}
+    write_json_atomic(args.save_surface, surface)
 
 
 def match_by_relative_view(result) -> list[dict[str, float]]:  # type: ignore[no-untyped-def]
