@@ -93,3 +93,11 @@ def test_component_form_site_keeps_its_form_and_comments(capsys, tmp_path, detec
     assert t.relative_view_deg[0] == 5.0 and t.relative_view_max_deg[0] == pytest.approx(14.5, abs=0.05)
     assert 30 < t.illumination_min_deg < 57 and t.illumination_max_deg == (63.0, 63.0)  # kept
     assert "# " in out.read_text() and out.read_text().splitlines()[0] == text.splitlines()[0]
+
+
+def test_default_surface_is_the_shipped_lab_fit(capsys):
+    code, out, _ = run(capsys, "--resolution", "0.1", "--json")
+    data = json.loads(out)
+    assert code == 0 and "in-silico lab" in data["detectability_source"]
+    iv = data["illumination"]
+    assert 50 < iv["peak_illum_deg"] < 65 and iv["min_deg"] < iv["peak_illum_deg"] < iv["max_deg"] <= 90
