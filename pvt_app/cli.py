@@ -266,10 +266,36 @@ def cmd_bench_optw(args: argparse.Namespace) -> int:
     return run(args)
 
 
+def cmd_bench_render(args: argparse.Namespace) -> int:
+    from pvt_rover_sim.bench import bench_render, bench_render_text, parse_configs
+
+    from pvt_app.rover.execute import parse_pixels
+
+    try:
+        counts = tuple(int(x) for x in args.images.split(","))
+    except ValueError:
+        raise InputError(None, "--images", f"expected batch sizes such as 16,32, got {args.images!r}") from None
+    pixels = parse_pixels(args.pixels)
+    assert pixels is not None
+    result = bench_render(args.site, pixels, counts, args.repeat, parse_configs(args.configs))
+    _emit(args, result, bench_render_text(result))
+    return 0
+
+
+def _driver_option(text: str) -> tuple[str, Any]:
+    name, sep, value = text.partition("=")
+    if not sep or not name:
+        raise InputError(None, "--option", f"expected NAME=VALUE, got {text!r}")
+    try:
+        return name.replace("-", "_"), json.loads(value)
+    except json.JSONDecodeError:
+        return name.replace("-", "_"), value
+
+
 def cmd_simulate(args: argparse.Namespace) -> int:
     from pvt_app.rover.execute import parse_pixels, simulate
 
-    options: dict[str, Any] = {}
+    options: dict[str, Any] = dict(_driver_option(text) for text in args.option or [])
     for name in ("truth", "fault", "workers"):
         value = getattr(args, name)
         if value is not None:
@@ -372,6 +398,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_bench_optw_arguments(bo)
 
+    br = bsub.add_parser("render", help="simulated-rover rendering time, serial vs two workers")
+    br.set_defaults(func=cmd_bench_render)
+    try:
+        from pvt_rover_sim.bench import add_bench_render_arguments
+    except ImportError:  # the simulated rover is a plugin; the command says so when used
+        br.add_argument("rest", nargs="*")
+    else:
+        add_bench_render_arguments(br)
+
     sp = add("simulate", cmd_simulate, "execute a plan with a rover driver (default: the simulated rover)")
     sp.add_argument("plan", help="plan JSON (pvt-plan/1) made for the site's instance")
     sp.add_argument("--site", default=DEFAULT_SITE, help=f"site file or built-in name (default {DEFAULT_SITE})")
@@ -382,6 +417,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--fault", help="inject a fault: drive@K or image@K (K a 0-based stop index)")
     sp.add_argument("--workers", type=int, help="render processes (default 2)")
     sp.add_argument("--driver", default="sim", help="rover driver (default sim)")
+    sp.add_argument("--option", action="append", metavar="NAME=VALUE",
+                    help="a driver option (repeatable), e.g. detail=0.5 or ambient=0.02")
     sp.add_argument("--overwrite", action="store_true", help="replace a previous run in the folder")
     sp.add_argument("-q", "--quiet", action="store_true", help="no per-image progress lines")
 
