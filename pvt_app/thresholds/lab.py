@@ -135,9 +135,11 @@ class _ContrastAlbedo:
     base: object
     contrast: float
     mean: float = 0.42
+    band_limited = True  # passes the renderer's pixel footprint on, as the simulator's field does
 
-    def __call__(self, points: np.ndarray) -> np.ndarray:
-        a = self.base(points)  # type: ignore[operator]
+    def __call__(self, points: np.ndarray, footprint: np.ndarray | None = None) -> np.ndarray:
+        limited = getattr(self.base, "band_limited", False)
+        a = self.base(points, footprint) if limited else self.base(points)  # type: ignore[operator]
         return np.clip(self.mean + self.contrast * (a - self.mean), 0.02, 0.98)
 
 
