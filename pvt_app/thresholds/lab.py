@@ -211,6 +211,7 @@ def run_lab(grid: LabGrid = GRIDS["default"], terrain: Terrain = Terrain(), seed
 def _sift():  # type: ignore[no-untyped-def]
     import pycolmap
 
+    pycolmap.logging.minloglevel = max(int(pycolmap.logging.minloglevel), 1)  # no INFO lines per extractor
     opts = pycolmap.FeatureExtractionOptions()
     opts.sift.max_num_features = 8192
     opts.num_threads = 1

@@ -27,7 +27,8 @@ def add_lab_arguments(sp: argparse.ArgumentParser) -> None:
     sp.add_argument("--detect-pct", type=float, default=60.0, help="target percent of peak detections")
     sp.add_argument("-o", "--output", help="write the fits (and the detectability surface) as JSON here")
     sp.add_argument("--save-surface", help="write only the detectability surface (pvt-detectability/1) here")
-    sp.add_argument("--json", action="store_true")
+    # SUPPRESS: `pvt thresholds --json lab` keeps the parent's flag.
+    sp.add_argument("--json", action="store_true", default=argparse.SUPPRESS)
     sp.add_argument("-q", "--quiet", action="store_true", help="no per-picture progress lines")
 
 
@@ -69,7 +70,15 @@ def lab_setup(args: argparse.Namespace):  # type: ignore[no-untyped-def]
         if not 0 <= args.albedo_contrast <= 1:
             raise InputError("--albedo-contrast", None, f"expected 0..1, got {args.albedo_contrast:g}")
         terrain = replace(terrain, albedo_contrast=args.albedo_contrast)
-    return replace(grid, **changes), terrain
+    grid = replace(grid, **changes)
+    if getattr(args, "save_surface", None):
+        from pvt_app.thresholds.lab import DETECTABILITY_MIN_PICTURES
+
+        n = len(grid.view_deg) * len(grid.suns())
+        if n < DETECTABILITY_MIN_PICTURES:
+            raise InputError("--save-surface", None, f"expected a grid of at least {DETECTABILITY_MIN_PICTURES} "
+                             f"pictures to fit a surface, got {n}")
+    return grid, terrain
 
 
 def cmd_lab(args: argparse.Namespace) -> int:
@@ -85,7 +94,7 @@ def cmd_lab(args: argparse.Namespace) -> int:
         write_json_atomic(args.output, data)
     if args.save_surface:
         _save_surface(args, data)
-    if args.json:
+    if getattr(args, "json", False):
         print(json.dumps(data, indent=1))
     else:
         print(lab_text(data))

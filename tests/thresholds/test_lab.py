@@ -47,3 +47,6 @@ def test_lab_bad_grid_is_one_line(capsys):
     assert "default, quick, tiny" in capsys.readouterr().err
     assert main(["thresholds", "lab", "--views", "0,x"]) == 2
     assert "comma-separated" in capsys.readouterr().err
+    # refused before any rendering: 6 pictures cannot carry the 10-term surface
+    assert main(["thresholds", "lab", "--grid", "tiny", "--save-surface", "x.json"]) == 2
+    assert "at least 10 pictures" in capsys.readouterr().err
