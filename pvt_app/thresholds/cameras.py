@@ -53,9 +53,10 @@ class CameraSpec:
 
 
 # Canon EOS Rebel T3 (EOS 1100D) with the lab's EF-S 55-250 mm lens set to 100 mm (thesis
-# App. A). 4272 × 2848 px; Canon's published sensor size is approx. 22.0 × 14.7 mm (APS-C
-# CMOS, 5.15 µm pixels). That gives 12.6° × 8.4°; the thesis rounds to "13° × 8.6°" (Fig. 4.5).
-CANON_T3_100MM = CameraSpec.from_sensor("canon-t3-100mm", (4272, 2848), (22.0, 14.7), 100.0)
+# App. A). 4272 × 2848 px on the published APS-C CMOS sensor of 22.2 × 14.7 mm (the
+# camera's specification sheet; ≈ 5.2 µm pixels). That gives 12.7° × 8.4°; the thesis
+# rounds to "13° × 8.6°" (Fig. 4.5).
+CANON_T3_100MM = CameraSpec.from_sensor("canon-t3-100mm", (4272, 2848), (22.2, 14.7), 100.0)
 
 #: Named cameras; `site` (the site's own camera) is added by `camera_by_name` when a site is given.
 CAMERAS: dict[str, CameraSpec] = {CANON_T3_100MM.name: CANON_T3_100MM}

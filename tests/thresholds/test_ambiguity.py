@@ -40,9 +40,9 @@ def test_correct_match_is_an_order_of_magnitude_better_than_off_by_one():
 
 def test_result_does_not_depend_on_camera_resolution_or_focal_length():
     """§4.4.4: 50 resolutions down to 85 × 56 and 10–500 mm all gave 5° at 0.2 px."""
-    for cam in (CameraSpec.from_sensor("f10", (4272, 2848), (22.0, 14.7), 10.0),
-                CameraSpec.from_sensor("f500", (4272, 2848), (22.0, 14.7), 500.0),
-                CameraSpec("tiny", (86, 56), (12.55, 8.41))):
+    for cam in (CameraSpec.from_sensor("f10", (4272, 2848), (22.2, 14.7), 10.0),
+                CameraSpec.from_sensor("f500", (4272, 2848), (22.2, 14.7), 500.0),
+                CameraSpec("tiny", (86, 56), (12.67, 8.41))):
         assert min_relative_view_threshold_deg(0.2, cam) == 5.0
 
 

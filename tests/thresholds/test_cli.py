@@ -24,7 +24,7 @@ def test_json_report_for_the_lab_camera(capsys):
                        "--json")
     data = json.loads(out)
     assert code == 0
-    assert data["max_distance_straight_m"] == pytest.approx(645.8, abs=0.1)
+    assert data["max_distance_straight_m"] == pytest.approx(641.4, abs=0.1)
     assert data["min_relative_view_deg"] == 5.0  # Table 4.2 at the default 0.2 px
     assert round(data["ceilings"]["relative_view_max_deg"]) == 15  # §4.4.3 at 5 %
     assert data["illumination"] is None and any("detectability" in w for w in data["warnings"])

@@ -18,9 +18,9 @@ def test_eq_4_1_by_hand():
     # x: (0.1/3)·4272/(2·tan 6.5°) = 142.4/0.227 868 = 624.9 m; y: (0.1/3)·2848/(2·tan 4.3°)
     # = 94.93/0.150 389 = 631.3 m; the smaller wins.
     assert max_distance_straight_m(FIG_4_5, 0.1) == pytest.approx(624.93, abs=0.05)
-    # The T3 from its sensor (22.0 × 14.7 mm, 100 mm): x gives 0.1/3 · 100 mm / 5.1498 µm = 647.3 m,
-    # y gives 0.1/3 · 100 / (14.7/2848 mm) = 645.8 m.
-    assert max_distance_straight_m(CANON_T3_100MM, 0.1) == pytest.approx(645.80, abs=0.05)
+    # The T3 from its sensor (22.2 × 14.7 mm, 100 mm): x gives 0.1/3 · 100 mm / (22.2/4272 mm)
+    # = 641.4 m, y gives 0.1/3 · 100 / (14.7/2848 mm) = 645.8 m; the smaller wins.
+    assert max_distance_straight_m(CANON_T3_100MM, 0.1) == pytest.approx(641.44, abs=0.05)
     assert max_distance_straight_m(FIG_4_5, 0.1, p_ratio=1) == pytest.approx(3 * 624.93, abs=0.2)
 
 
@@ -44,9 +44,9 @@ def test_eq_4_2_reduces_to_eq_4_1_straight_on_and_falls_with_angle():
 def test_canyon_example_of_section_4_4_1():
     """A 500 m canyon at 10 cm: "view angles of 30 degrees or less", read off Fig. 4.5.
 
-    With the T3's published sensor (12.6° × 8.4°) eq. 4.2 gives 28.9°; with the rounded
+    With the T3's published sensor (12.7° × 8.4°) eq. 4.2 gives 28.2°; with the rounded
     13° × 8.6° of the caption it gives 26.1° (a wider view reaches less far)."""
-    assert max_view_angle_deg(CANON_T3_100MM, 0.1, 500.0) == pytest.approx(28.9, abs=0.05)
+    assert max_view_angle_deg(CANON_T3_100MM, 0.1, 500.0) == pytest.approx(28.2, abs=0.05)
     assert max_view_angle_deg(FIG_4_5, 0.1, 500.0) == pytest.approx(26.1, abs=0.05)
     angle = max_view_angle_deg(FIG_4_5, 0.1, 500.0)
     assert float(max_distance_m(FIG_4_5, 0.1, angle)) == pytest.approx(500.0)
