@@ -117,6 +117,16 @@ def min_relative_view_deg(localisation_px: float, camera: CameraSpec = CANON_T3_
     return max(m.min_relative_view_deg(limit) for m in strips)
 
 
+@lru_cache(maxsize=64)
+def min_relative_vector_deg(localisation_px: float, camera: CameraSpec = CANON_T3_100MM,
+                            limit: float = ERROR_RATIO_LIMIT, steps: int = 150) -> float:
+    """The largest *single* angle between the two view directions inside the too-small
+    region (deg), on a grid of 2·`steps` + 1 points a side: the stricter reading of Table 4.2
+    for sites, which compare the single relative angle."""
+    half = _search_range(localisation_px, limit)
+    return simulate(localisation_px, camera, half, half / steps).min_relative_vector_deg(limit)
+
+
 def min_relative_view_threshold_deg(localisation_px: float, camera: CameraSpec = CANON_T3_100MM,
                                     limit: float = ERROR_RATIO_LIMIT, round_to_deg: float = 0.5) -> float:
     """The threshold "just larger than" the too-small region: `min_relative_view_deg`

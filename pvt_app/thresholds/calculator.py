@@ -56,6 +56,7 @@ class ThresholdReport:
     min_relative_view_raw_deg: float
     min_relative_view_deg: float
     min_relative_view_simple_deg: float
+    min_relative_vector_deg: float
     decay: MatchDecay
     ceilings: Ceilings
     illumination: IlluminationInterval | None
@@ -75,6 +76,7 @@ class ThresholdReport:
             "min_relative_view_deg": self.min_relative_view_deg,
             "min_relative_view_raw_deg": self.min_relative_view_raw_deg,
             "min_relative_view_simple_deg": self.min_relative_view_simple_deg,
+            "min_relative_vector_deg": self.min_relative_vector_deg,
             "match_pct": self.inputs.match_pct, "rock": self.inputs.rock,
             "k_view": self.decay.k_view, "k_illum": self.decay.k_illum,
             "ceilings": asdict(self.ceilings),
@@ -93,6 +95,7 @@ def calculate(inputs: CalculatorInputs) -> ThresholdReport:
     raw = ambiguity.min_relative_view_deg(inputs.localisation_px, cam)
     threshold = ambiguity.just_above(raw)
     simple = ambiguity.min_relative_view_simple_deg(inputs.localisation_px)
+    vector = ambiguity.min_relative_vector_deg(inputs.localisation_px, cam)
     decay = TABLE_4_1[inputs.rock]
     ceilings = relative_ceilings(decay, inputs.match_pct, inputs.relative_view_max_deg)
     illum = None
@@ -100,7 +103,7 @@ def calculate(inputs: CalculatorInputs) -> ThresholdReport:
         illum = illumination_interval(inputs.detectability, view_max if view_max is not None else DEFAULT_VIEW_MAX_DEG,
                                       inputs.detect_pct)
     warnings = _warnings(inputs, threshold, ceilings, illum, view_max)
-    return ThresholdReport(inputs, straight, by_view, view_max, source, raw, threshold, simple, decay,
+    return ThresholdReport(inputs, straight, by_view, view_max, source, raw, threshold, simple, vector, decay,
                            ceilings, illum, warnings)
 
 

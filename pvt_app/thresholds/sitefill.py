@@ -88,7 +88,8 @@ def _fill_camera(doc: Any, site: Any, rep: ThresholdReport) -> list[str]:
 
 
 def _keep_relative_paths(doc: Any, site_path: Path, out: Path) -> list[str]:
-    """A mesh path relative to the source site's folder is rewritten relative to the copy's."""
+    """A mesh path relative to the source site's folder is rewritten for the copy: relative
+    when the file is inside the copy's folder, else absolute."""
     model = doc.get("coarse_model") or {}
     path = model.get("path") if hasattr(model, "get") else None
     if not isinstance(path, str) or Path(path).is_absolute():
@@ -97,8 +98,10 @@ def _keep_relative_paths(doc: Any, site_path: Path, out: Path) -> list[str]:
     new = os.path.relpath(target, out.resolve().parent)
     if new == path:
         return []
+    if new.startswith(".."):  # outside the copy's folder: an absolute path reads better
+        new = str(target)
     model["path"] = new
-    return [f"coarse_model.path: {path!r} → {new!r} (same file, relative to the copy)"]
+    return [f"coarse_model.path: {path!r} → {new!r} (the same file, seen from the copy)"]
 
 
 def _check_loads(text: str, out: Path) -> None:

@@ -49,3 +49,11 @@ def test_result_does_not_depend_on_camera_resolution_or_focal_length():
 def test_bad_precision():
     with pytest.raises(ValueError, match="expected > 0 px"):
         min_relative_view_deg(0.0)
+
+
+def test_single_angle_extent_is_a_little_beyond_the_component_extent():
+    """Along the worst (diagonal) direction the region reaches further in single angle."""
+    from pvt_app.thresholds.ambiguity import min_relative_vector_deg
+
+    single = min_relative_vector_deg(0.2)
+    assert min_relative_view_deg(0.2) < single < min_relative_view_deg(0.2) * 1.3
