@@ -36,6 +36,7 @@ class CalculatorInputs:
     match_pct: float = DEFAULT_MATCH_PCT
     localisation_px: float = DEFAULT_LOCALISATION_PX
     rock: str = "all"
+    decay: MatchDecay | None = None  # measured k values instead of a Table 4.1 row
     distance_m: float | None = None
     relative_view_max_deg: float | None = None
     view_max_deg: float | None = None
@@ -77,7 +78,7 @@ class ThresholdReport:
             "min_relative_view_raw_deg": self.min_relative_view_raw_deg,
             "min_relative_view_simple_deg": self.min_relative_view_simple_deg,
             "min_relative_vector_deg": self.min_relative_vector_deg,
-            "match_pct": self.inputs.match_pct, "rock": self.inputs.rock,
+            "match_pct": self.inputs.match_pct, "rock": None if self.inputs.decay else self.inputs.rock,
             "k_view": self.decay.k_view, "k_illum": self.decay.k_illum,
             "ceilings": asdict(self.ceilings),
             "illumination": None if self.illumination is None else asdict(self.illumination),
@@ -96,7 +97,7 @@ def calculate(inputs: CalculatorInputs) -> ThresholdReport:
     threshold = ambiguity.just_above(raw)
     simple = ambiguity.min_relative_view_simple_deg(inputs.localisation_px)
     vector = ambiguity.min_relative_vector_deg(inputs.localisation_px, cam)
-    decay = TABLE_4_1[inputs.rock]
+    decay = inputs.decay or TABLE_4_1[inputs.rock]
     ceilings = relative_ceilings(decay, inputs.match_pct, inputs.relative_view_max_deg)
     illum = None
     if inputs.detectability is not None:
@@ -144,7 +145,8 @@ def report_text(rep: ThresholdReport) -> str:
         f"minimum relative view angle at {i.localisation_px:g} px (§4.4.4 two-camera simulation): "
         f"{rep.min_relative_view_deg:g}° (too-small region reaches {rep.min_relative_view_raw_deg:.2f}°; "
         f"simple δ/sin β model {rep.min_relative_view_simple_deg:.2f}°)",
-        f"relative-angle ceilings for {i.match_pct:g} % matched (eq. 4.4, Table 4.1 {i.rock}: "
+        f"relative-angle ceilings for {i.match_pct:g} % matched (eq. 4.4, "
+        f"{'given k' if i.decay else 'Table 4.1 ' + i.rock}: "
         f"k_view {rep.decay.k_view:g}, k_illum {rep.decay.k_illum:g}): view ≤ "
         f"{rep.ceilings.relative_view_max_deg:.1f}°, illumination ≤ {rep.ceilings.relative_illumination_max_deg:.1f}°",
         f"  (the line runs from view {rep.ceilings.view_intercept_deg:.1f}° at 0° illumination to illumination "

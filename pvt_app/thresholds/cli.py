@@ -18,6 +18,8 @@ def add_thresholds_arguments(sp: argparse.ArgumentParser) -> None:
     sp.add_argument("--match-pct", type=float, default=5.0,
                     help="target percent of features matched between a pair (default 5, Table 7.1's)")
     sp.add_argument("--rock", default="all", help="Table 4.1 row for k_view, k_illum: basalt, lava, lace, all")
+    sp.add_argument("--k", nargs=2, type=float, metavar=("K_VIEW", "K_ILLUM"),
+                    help="measured eq. 4.3 rates per degree (e.g. from `pvt thresholds lab`) instead of --rock")
     sp.add_argument("--relative-view-max", type=float,
                     help="fix the relative view ceiling (deg); eq. 4.4 gives the illumination one")
     sp.add_argument("--localisation-px", type=float, default=0.2,
@@ -90,6 +92,14 @@ def _inputs(args: argparse.Namespace, loaded):  # type: ignore[no-untyped-def]
         raise InputError("--resolution", None, f"expected a 3D resolution > 0 m, got {args.resolution:g}")
     if args.rock not in TABLE_4_1:
         raise InputError("--rock", None, f"expected one of {', '.join(TABLE_4_1)}, got {args.rock!r}")
+    decay = None
+    if args.k is not None:
+        from pvt_app.thresholds.coverage import MatchDecay
+
+        try:
+            decay = MatchDecay(*args.k)
+        except ValueError as exc:
+            raise InputError("--k", None, str(exc)) from None
     site_cam = site_camera(loaded.site.camera) if loaded is not None else None
     camera = camera_by_name(args.camera or ("site" if loaded is not None else "canon-t3-100mm"), site_cam)
     detect, source = None, ""
@@ -102,7 +112,7 @@ def _inputs(args: argparse.Namespace, loaded):  # type: ignore[no-untyped-def]
     if loaded is not None and loaded.site.thresholds.angle_mode == "vector":
         view_max = loaded.site.thresholds.view_max_deg
     return CalculatorInputs(camera=camera, resolution_m=args.resolution, p_ratio=args.p_ratio,
-                            match_pct=args.match_pct, localisation_px=args.localisation_px, rock=args.rock,
+                            match_pct=args.match_pct, localisation_px=args.localisation_px, rock=args.rock, decay=decay,
                             distance_m=args.distance, relative_view_max_deg=args.relative_view_max,
                             view_max_deg=view_max, detectability=detect, detect_pct=args.detect_pct,
                             detectability_source=source)

@@ -101,3 +101,13 @@ def test_default_surface_is_the_shipped_lab_fit(capsys):
     assert code == 0 and "in-silico lab" in data["detectability_source"]
     iv = data["illumination"]
     assert 50 < iv["peak_illum_deg"] < 65 and iv["min_deg"] < iv["peak_illum_deg"] < iv["max_deg"] <= 90
+
+
+def test_measured_k_values_replace_table_4_1(capsys):
+    code, out, _ = run(capsys, "--resolution", "0.1", "--k", "0.073", "0.073", "--match-pct", "5",
+                       "--detectability", "none", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["rock"] is None and data["k_view"] == 0.073
+    assert data["ceilings"]["relative_view_max_deg"] == pytest.approx(-np.log(0.05) / 0.146)
+    code, _, err = run(capsys, "--resolution", "0.1", "--k", "0", "0.1")
+    assert code == 2 and "--k" in err and "k_view > 0" in err
