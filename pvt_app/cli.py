@@ -406,6 +406,12 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_thresholds(args: argparse.Namespace) -> int:
+    from pvt_app.thresholds.cli import cmd_thresholds as run
+
+    return run(args)
+
+
 # ---------------------------------------------------------------------------------------
 
 
@@ -558,6 +564,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="a driver option (repeatable), e.g. detail=0.5 or ambient=0.02")
     sp.add_argument("--overwrite", action="store_true", help="replace a previous run in the folder")
     sp.add_argument("-q", "--quiet", action="store_true", help="no per-image progress lines")
+
+    sp = add("thresholds", cmd_thresholds, "Chapter 4 calculator: thresholds from camera, resolution and lab data")
+    from pvt_app.thresholds.cli import add_thresholds_arguments
+
+    add_thresholds_arguments(sp)
     return p
 
 

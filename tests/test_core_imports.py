@@ -11,6 +11,7 @@ CORE = [
     "pvt_sun_analytic", "pvt_planner_greedy", "pvt_sun_spice", "pvt_coarse_geo",
     "pvt_app.viewer",  # the viewer imports meshcat only inside the functions that draw
     "pvt_app.rover.execute", "pvt_app.rover.runlog", "pvt_rover_sim.driver",
+    "pvt_app.thresholds.calculator",
 ]
 
 
