@@ -1,0 +1,108 @@
+"""Reading a rover run directory (format `pvt-run/1`, written by `pvt simulate`).
+
+Layout: `run.json` (site, plan, camera intrinsics, truth mesh, status), `capture.jsonl`
+(one event a line: `capture`, `drive`, `fault`), `images/*.png`, `truth.ply` (site metres)
+and `poses/` (COLMAP text, true poses). A run that ended in a fault is still a run: its
+captures up to the fault are read as usual.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pvt_app.errors import InputError
+
+RUN_FORMAT = "pvt-run/1"
+
+
+@dataclass(frozen=True)
+class Capture:
+    """One picture: image path relative to the run, stop index, face aimed at, camera
+    centre [3] (site m) and camera-to-world rotation [3, 3] (camera x right, y down, z
+    forward, as COLMAP), mission time (s)."""
+
+    image: str
+    stop: int
+    face: int
+    center: np.ndarray
+    rotation: np.ndarray
+    t_s: float
+
+
+@dataclass(frozen=True)
+class Run:
+    root: Path
+    site: str
+    plan: str | None
+    camera: dict[str, Any]
+    truth: Path
+    status: str
+    captures: tuple[Capture, ...]
+    meta: dict[str, Any]
+
+    @property
+    def image_dir(self) -> Path:
+        return self.root
+
+    def intrinsics(self) -> tuple[int, int, float, float, float, float]:
+        c = self.camera
+        return int(c["width"]), int(c["height"]), float(c["fx"]), float(c["fy"]), float(c["cx"]), float(c["cy"])
+
+
+def _need(data: dict[str, Any], key: str, source: Path, what: str) -> Any:
+    if key not in data:
+        raise InputError(str(source), key, f"missing; expected {what}")
+    return data[key]
+
+
+def load_run(path: str | Path) -> Run:
+    """Read a run directory; raise InputError naming the file and key for anything wrong.
+    Captures whose image file is missing are left out (a fault may cut a run short)."""
+    root = Path(path)
+    meta_path = root / "run.json"
+    if not meta_path.is_file():
+        raise InputError(str(root), None, "not a run directory: no run.json (make one with `pvt simulate`)")
+    try:
+        meta = json.loads(meta_path.read_text())
+    except json.JSONDecodeError as exc:
+        raise InputError(str(meta_path), None, f"not valid JSON ({exc.msg}, line {exc.lineno})") from None
+    if meta.get("format") != RUN_FORMAT:
+        raise InputError(str(meta_path), "format", f"expected {RUN_FORMAT!r}, got {meta.get('format')!r}")
+    camera = _need(meta, "camera", meta_path, "the camera intrinsics")
+    for key in ("width", "height", "fx", "fy", "cx", "cy"):
+        _need(camera, key, meta_path, f"camera.{key} (a number)")
+    truth = root / str(meta.get("truth", "truth.ply"))
+    captures = tuple(_read_captures(root))
+    return Run(root, str(_need(meta, "site", meta_path, "the site file")), meta.get("plan"), camera,
+               truth, str(meta.get("status", "complete")), captures, meta)
+
+
+def _read_captures(root: Path) -> list[Capture]:
+    log = root / "capture.jsonl"
+    if not log.is_file():
+        raise InputError(str(log), None, "missing; expected the capture log of the run")
+    out = []
+    for number, line in enumerate(log.read_text().splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            event = json.loads(line)
+        except json.JSONDecodeError:
+            raise InputError(str(log), f"line {number}", "not valid JSON") from None
+        if event.get("event") != "capture":
+            continue
+        try:
+            capture = Capture(str(event["image"]), int(event.get("stop", -1)), int(event.get("face", -1)),
+                              np.asarray(event["center"], float).reshape(3),
+                              np.asarray(event["R_cam_to_world"], float).reshape(3, 3), float(event.get("t_s", 0.0)))
+        except (KeyError, ValueError, TypeError) as exc:
+            raise InputError(str(log), f"line {number}", f"a capture needs image, center [3] and "
+                             f"R_cam_to_world [3×3] ({exc!r})") from None
+        if (root / capture.image).is_file():
+            out.append(capture)
+    return out
