@@ -25,6 +25,7 @@ GROUP = "pvt_app"
 DEFAULT_PLUGINS = (
     "pvt_coarse_basic", "pvt_sun_analytic", "pvt_planner_greedy", "pvt_planner_tointrep",
     "pvt_planner_exact", "pvt_planner_ils", "pvt_planner_pddl",
+    "pvt_recon_colmap",
 )
 KINDS = {
     "coarse_models": ("coarse model", "pvt_register_coarse_models"),

@@ -37,7 +37,7 @@ class Capture:
 @dataclass(frozen=True)
 class Run:
     root: Path
-    site: str
+    site: str | None
     plan: str | None
     camera: dict[str, Any]
     truth: Path
@@ -78,7 +78,8 @@ def load_run(path: str | Path) -> Run:
         _need(camera, key, meta_path, f"camera.{key} (a number)")
     truth = root / str(meta.get("truth", "truth.ply"))
     captures = tuple(_read_captures(root))
-    return Run(root, str(_need(meta, "site", meta_path, "the site file")), meta.get("plan"), camera,
+    site = _need(meta, "site", meta_path, "the site file (or null)")
+    return Run(root, None if site is None else str(site), meta.get("plan"), camera,
                truth, str(meta.get("status", "complete")), captures, meta)
 
 

@@ -1,0 +1,205 @@
+"""The pycolmap pipeline: a run directory in, a model directory out.
+
+Output (`out_dir`): `points.ply` (site metres), `sparse/` (COLMAP binary model, site
+frame), `database.db` (features and matches), `recon.json` (route, registered images,
+per-image position / orientation error against the rover record, alignment residual,
+seconds). Everything runs on the CPU with `num_threads` threads and a fixed seed.
+"""
+
+from __future__ import annotations
+
+import shutil
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pvt_app.errors import InputError
+from pvt_app.fileio import write_json_atomic
+from pvt_app.recon.align import Similarity, align_poses_robust, pose_errors
+from pvt_app.recon.plyio import write_points_ply
+from pvt_app.recon.runfile import Capture, Run, load_run
+
+DENSE_NOTE = ("dense PatchMatch stereo needs a CUDA build of COLMAP; the CPU pycolmap wheel has none, so this "
+              "model is the sparse (or known-pose triangulated) point cloud")
+
+
+def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm",
+                    images: list[str] | None = None, num_threads: int = 2, seed: int = 0,
+                    max_image_size: int = -1, max_features: int = 4096, quiet: bool = True) -> dict[str, Any]:
+    """Reconstruct the captures of a run (all, or those whose image names are in `images`);
+    `route` is `sfm` (incremental mapping, then alignment to the rover poses) or
+    `known-poses` (triangulation from the recorded poses). `max_features`: SIFT features
+    per image; `max_image_size`: longest side images are scaled to (−1: as they are).
+    Returns the `recon.json` dict."""
+    import pycolmap
+
+    if quiet:
+        pycolmap.logging.minloglevel = 2  # COLMAP's per-step INFO lines would drown the CLI output
+
+    if route not in ("sfm", "known-poses"):
+        raise InputError("--route", None, f"expected sfm or known-poses, got {route!r}")
+    started = time.perf_counter()
+    run = load_run(run_dir)
+    captures = _select(run, images)
+    out = Path(out_dir)
+    if out.exists():
+        shutil.rmtree(out)
+    (out / "sparse").mkdir(parents=True)
+    pycolmap.set_random_seed(seed)
+    database = out / "database.db"
+    _extract_and_match(run, captures, database, num_threads, max_image_size, max_features)
+    if route == "sfm":
+        model = _incremental(database, run, out, num_threads, seed)
+    else:
+        model = _triangulate_known(database, run, captures, out, num_threads, seed)
+    result = _finish(run, captures, model, out, route)
+    result.update({"seconds": time.perf_counter() - started, "max_features": max_features,
+                   "num_threads": num_threads, "seed": seed})
+    write_json_atomic(out / "recon.json", result)
+    return result
+
+
+def _select(run: Run, images: list[str] | None) -> list[Capture]:
+    captures = list(run.captures)
+    if images is not None:
+        wanted = set(images)
+        captures = [c for c in captures if c.image in wanted]
+        missing = wanted - {c.image for c in captures}
+        if missing:
+            raise InputError(str(run.root / "capture.jsonl"), "image", f"no capture of {sorted(missing)}")
+    if len(captures) < 2:
+        raise InputError(str(run.root), None, f"{len(captures)} captured image(s); a model needs at least 2")
+    return captures
+
+
+def _extract_and_match(run: Run, captures: list[Capture], database: Path, num_threads: int,
+                       max_image_size: int, max_features: int) -> None:
+    import pycolmap
+
+    width, height, fx, fy, cx, cy = run.intrinsics()
+    reader = pycolmap.ImageReaderOptions()
+    reader.camera_model = "PINHOLE"
+    reader.camera_params = f"{fx},{fy},{cx},{cy}"
+    extraction = pycolmap.FeatureExtractionOptions()
+    extraction.num_threads = num_threads
+    extraction.max_image_size = max_image_size
+    extraction.sift.max_num_features = max_features
+    pycolmap.extract_features(database, run.root, image_names=[c.image for c in captures],
+                              camera_mode=pycolmap.CameraMode.SINGLE, reader_options=reader,
+                              extraction_options=extraction, device=pycolmap.Device.cpu)
+    matching = pycolmap.FeatureMatchingOptions()
+    matching.num_threads = num_threads
+    verification = pycolmap.TwoViewGeometryOptions()
+    verification.ransac.random_seed = 1
+    pycolmap.match_exhaustive(database, matching_options=matching, verification_options=verification,
+                              device=pycolmap.Device.cpu)
+
+
+def _pipeline_options(num_threads: int, seed: int) -> Any:
+    import pycolmap
+
+    opts = pycolmap.IncrementalPipelineOptions()
+    opts.num_threads = num_threads
+    opts.random_seed = seed
+    opts.min_model_size = 2  # a planned stereo pair is a model
+    opts.multiple_models = False
+    opts.ba_refine_focal_length = False  # the rover's camera is calibrated
+    opts.ba_refine_extra_params = False
+    opts.ba_refine_principal_point = False
+    opts.mapper.num_threads = num_threads
+    opts.mapper.random_seed = seed
+    opts.triangulation.random_seed = seed
+    return opts
+
+
+def _incremental(database: Path, run: Run, out: Path, num_threads: int, seed: int) -> Any:
+    import pycolmap
+
+    work = out / "mapper"
+    work.mkdir()
+    models = pycolmap.incremental_mapping(database, run.root, work, options=_pipeline_options(num_threads, seed))
+    shutil.rmtree(work, ignore_errors=True)
+    if not models:
+        return None
+    return max(models.values(), key=lambda r: (r.num_reg_images(), r.num_points3D()))
+
+
+def _triangulate_known(database: Path, run: Run, captures: list[Capture], out: Path,
+                       num_threads: int, seed: int) -> Any:
+    """A reconstruction with the recorded poses (site frame), then COLMAP point triangulation."""
+    import pycolmap
+
+    db = pycolmap.Database.open(str(database))
+    try:
+        db_images = {im.name: im for im in db.read_all_images()}
+        camera = db.read_all_cameras()[0]
+    finally:
+        db.close()
+    rec = pycolmap.Reconstruction()
+    rec.add_camera_with_trivial_rig(camera)
+    by_name = {c.image: c for c in captures}
+    for name, db_image in sorted(db_images.items(), key=lambda kv: kv[1].image_id):
+        capture = by_name[name]
+        image = pycolmap.Image(name=name, camera_id=camera.camera_id, image_id=db_image.image_id)
+        world_from_cam = capture.rotation
+        rec.add_image_with_trivial_frame(image, pycolmap.Rigid3d(
+            pycolmap.Rotation3d(world_from_cam.T), -world_from_cam.T @ capture.center))
+    work = out / "triangulation"
+    work.mkdir()
+    model = pycolmap.triangulate_points(rec, database, run.root, work, clear_points=True,
+                                        options=_pipeline_options(num_threads, seed))
+    shutil.rmtree(work, ignore_errors=True)
+    return model
+
+
+def camera_poses(model: Any) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Image name → (centre [3], camera-to-world rotation [3, 3]) in the model's frame."""
+    poses = {}
+    for image in model.images.values():
+        if not image.has_pose:
+            continue
+        cam_from_world = image.cam_from_world()
+        r = np.asarray(cam_from_world.rotation.matrix())
+        poses[image.name] = (-r.T @ np.asarray(cam_from_world.translation), r.T)
+    return poses
+
+
+def _finish(run: Run, captures: list[Capture], model: Any, out: Path, route: str) -> dict[str, Any]:
+    import pycolmap
+
+    base: dict[str, Any] = {
+        "format": "pvt-model/1", "run": str(run.root.resolve()), "site": run.site or None, "route": route,
+        "reconstructor": "colmap", "pycolmap": pycolmap.__version__, "input_images": len(captures),
+        "dense": DENSE_NOTE,
+    }
+    poses = camera_poses(model) if model is not None else {}
+    if len(poses) < 2:
+        write_points_ply(out / "points.ply", np.zeros((0, 3)))
+        return {**base, "status": "no model", "registered_images": len(poses), "points": 0, "images": [],
+                "alignment": None}
+    by_name = {c.image: c for c in captures}
+    names = sorted(poses)
+    src_c = np.array([poses[n][0] for n in names])
+    src_r = np.array([poses[n][1] for n in names])
+    tgt_c = np.array([by_name[n].center for n in names])
+    tgt_r = np.array([by_name[n].rotation for n in names])
+    if route == "sfm":
+        sim, inliers = align_poses_robust(src_c, src_r, tgt_c, tgt_r)
+    else:
+        sim, inliers = Similarity(1.0, np.eye(3), np.zeros(3)), np.ones(len(names), bool)
+    model.transform(pycolmap.Sim3d(sim.scale, pycolmap.Rotation3d(sim.rotation), sim.translation))
+    model.write(out / "sparse")
+    points = np.array([p.xyz for p in model.points3D.values()]).reshape(-1, 3)
+    colors = np.array([p.color for p in model.points3D.values()]).reshape(-1, 3)
+    write_points_ply(out / "points.ply", points, colors)
+    pos, ang = pose_errors(sim, src_c, src_r, tgt_c, tgt_r)
+    return {
+        **base, "status": "ok", "registered_images": len(names), "points": int(len(points)),
+        "images": [{"image": n, "position_error_m": float(p), "orientation_error_deg": float(a), "inlier": bool(i)}
+                   for n, p, a, i in zip(names, pos, ang, inliers)],
+        "alignment": {"scale": sim.scale, "rotation": sim.rotation.tolist(), "translation": sim.translation.tolist(),
+                      "residual_m": float(np.sqrt(np.mean(pos[inliers] ** 2))),
+                      "residual_deg": float(np.sqrt(np.mean(ang[inliers] ** 2)))},
+    }

@@ -1,0 +1,113 @@
+"""A small synthetic run for testing reconstructors without the simulated rover: a
+textured relief wall (value-noise albedo, Lambertian shading, ray cast with embree) seen by
+pinhole cameras strung along a nearly straight drive, written as a `pvt-run/1` directory
+with its truth mesh. Not a substitute for `pvt simulate`; it exists so a reconstructor can
+be tested on images whose true poses and surface are known exactly.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from pvt_app.fileio import write_json_atomic, write_text_atomic
+
+
+def relief_wall(width_m: float = 8.0, height_m: float = 4.0, step_m: float = 0.05, seed: int = 0) -> object:
+    """A wall in the x–z plane (y = relief, ±0.3 m), facing −y, top edge at z = 0."""
+    import trimesh
+
+    rng = np.random.default_rng(seed)
+    xs = np.arange(-width_m / 2, width_m / 2 + 1e-9, step_m)
+    zs = np.arange(-height_m, 1e-9, step_m)
+    x, z = np.meshgrid(xs, zs)
+    y = np.zeros_like(x)
+    for _ in range(6):
+        kx, kz, ph = rng.uniform(0.5, 2.5), rng.uniform(0.5, 2.5), rng.uniform(0, 2 * np.pi, 2)
+        y += 0.05 * np.sin(kx * x + ph[0]) * np.cos(kz * z + ph[1])
+    vertices = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
+    nx = len(xs)
+    i, j = np.meshgrid(np.arange(len(zs) - 1), np.arange(nx - 1), indexing="ij")
+    a = (i * nx + j).ravel()
+    faces = np.concatenate([np.column_stack([a, a + nx, a + 1]), np.column_stack([a + 1, a + nx, a + nx + 1])])
+    return trimesh.Trimesh(vertices, faces, process=False)
+
+
+def albedo(points: np.ndarray, seed: int = 0) -> np.ndarray:
+    """Value-noise albedo in [0.15, 0.95] at wall points [N, 3] (octaves 0.4 m down to 2.5 cm)."""
+    rng = np.random.default_rng(seed + 1)
+    u, v = points[:, 0], points[:, 2]
+    total = np.zeros(len(points))
+    for cell in (0.4, 0.2, 0.1, 0.05, 0.025):
+        grid = rng.random((int(20 / cell) + 2, int(20 / cell) + 2))
+        gu, gv = (u + 10) / cell, (v + 10) / cell
+        i0, j0 = np.floor(gu).astype(int), np.floor(gv).astype(int)
+        fu, fv = gu - i0, gv - j0
+        total += (grid[i0, j0] * (1 - fu) * (1 - fv) + grid[i0 + 1, j0] * fu * (1 - fv)
+                  + grid[i0, j0 + 1] * (1 - fu) * fv + grid[i0 + 1, j0 + 1] * fu * fv)
+    total /= 5
+    return 0.15 + 0.8 * np.clip((total - 0.3) / 0.4, 0, 1)
+
+
+def look_at(center: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Camera-to-world rotation [3, 3] (x right, y down, z forward) looking at `target`, level."""
+    z = target - center
+    z = z / np.linalg.norm(z)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    x = x / np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def render(mesh: object, center: np.ndarray, rotation: np.ndarray, size: tuple[int, int], f_px: float,
+           sun: np.ndarray, seed: int = 0) -> np.ndarray:
+    """A grey image [H, W] uint8: Lambertian albedo under `sun` (unit, toward the sun); sky black."""
+    from trimesh.ray.ray_pyembree import RayMeshIntersector
+
+    w, h = size
+    u, v = np.meshgrid(np.arange(w) + 0.5, np.arange(h) + 0.5)
+    rays = np.column_stack([(u.ravel() - w / 2) / f_px, (v.ravel() - h / 2) / f_px, np.ones(w * h)]) @ rotation.T
+    rays /= np.linalg.norm(rays, axis=1)[:, None]
+    hits, ray_idx, tri = RayMeshIntersector(mesh).intersects_location(
+        np.repeat(center[None], len(rays), axis=0), rays, multiple_hits=False)
+    image = np.zeros(w * h)
+    normals = mesh.face_normals[tri]  # type: ignore[attr-defined]
+    normals *= np.sign(-(normals * rays[ray_idx]).sum(axis=1))[:, None]  # toward the camera
+    image[ray_idx] = albedo(hits, seed) * np.clip(normals @ sun, 0.05, 1.0)
+    return (255 * np.clip(image, 0, 1)).reshape(h, w).astype(np.uint8)
+
+
+def write_synthetic_run(out: str | Path, n_images: int = 6, size: tuple[int, int] = (480, 360),
+                        distance_m: float = 5.0, seed: int = 0, fault_after: int | None = None) -> Path:
+    """Write a `pvt-run/1` directory of `n_images` views of the relief wall from cameras on a
+    gently curving 3 m drive `distance_m` away; with `fault_after=k` the run stops with a
+    fault event after k images. Returns the directory."""
+    from PIL import Image
+
+    out = Path(out)
+    (out / "images").mkdir(parents=True, exist_ok=True)
+    mesh = relief_wall(seed=seed)
+    mesh.export(out / "truth.ply")  # type: ignore[attr-defined]
+    w, h = size
+    f_px = 0.9 * w
+    sun = np.array([0.3, -0.8, 0.5]) / np.linalg.norm([0.3, -0.8, 0.5])
+    lines, count = [], n_images if fault_after is None else min(fault_after, n_images)
+    for k in range(count):
+        s = k / max(n_images - 1, 1)
+        center = np.array([-1.5 + 3.0 * s, -distance_m + 0.3 * (s - 0.5) ** 2, -0.5])
+        rotation = look_at(center, np.array([0.4 * (0.5 - s), 0.0, -2.0]))
+        name = f"images/s{k:03d}_f000.png"
+        Image.fromarray(render(mesh, center, rotation, size, f_px, sun, seed)).save(out / name)
+        lines.append({"event": "capture", "stop": k, "position": k, "face": 0, "image": name, "t_s": 60.0 * k,
+                      "sun": sun.tolist(), "center": center.tolist(), "R_cam_to_world": rotation.tolist()})
+    if fault_after is not None:
+        lines.append({"event": "fault", "stop": count, "t_s": 60.0 * count, "fault": "synthetic fault"})
+    write_text_atomic(out / "capture.jsonl", "".join(json.dumps(e) + "\n" for e in lines))
+    write_json_atomic(out / "run.json", {
+        "format": "pvt-run/1", "site": None, "plan": None, "instance_hash": None, "driver": "synthetic",
+        "seed": seed, "camera": {"model": "PINHOLE", "width": w, "height": h, "fx": f_px, "fy": f_px,
+                                 "cx": w / 2, "cy": h / 2},
+        "truth": "truth.ply", "status": "complete" if fault_after is None else "fault",
+        "fault": None if fault_after is None else "synthetic fault", "images": count})
+    return out
