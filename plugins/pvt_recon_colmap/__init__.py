@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 from pvt_app.hookspecs import hookimpl
-from pvt_app.interfaces import Register, ReconstructorPlugin
+from pvt_app.interfaces import ReconstructorPlugin, Register
 
 ROUTES = ("sfm", "known-poses")
 
