@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from pvt_app.errors import InputError, PlanError
+from pvt_app.recon.commands import ReconstructionError
 
 DEFAULT_SITE = "simple-pit"
 
@@ -378,6 +379,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--driver", default="sim", help="rover driver (default sim)")
     sp.add_argument("--overwrite", action="store_true", help="replace a previous run in the folder")
     sp.add_argument("-q", "--quiet", action="store_true", help="no per-image progress lines")
+
+    from pvt_app.recon.commands import add_recon_commands
+
+    add_recon_commands(add, bsub)
     return p
 
 
@@ -394,6 +399,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except PlanError as exc:
         print(f"pvt: planner failed: {exc}", file=sys.stderr)
+        return 1
+    except ReconstructionError as exc:
+        print(f"pvt: reconstruction failed: {exc}", file=sys.stderr)
         return 1
     except BrokenPipeError:
         return 0

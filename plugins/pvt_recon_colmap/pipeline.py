@@ -108,9 +108,14 @@ def _pipeline_options(num_threads: int, seed: int) -> Any:
     opts.ba_refine_focal_length = False  # the rover's camera is calibrated
     opts.ba_refine_extra_params = False
     opts.ba_refine_principal_point = False
+    # COLMAP's default of 100 inliers for the initial pair suits large photo collections;
+    # a rover's stereo pair of one face may have far fewer correct matches and still be a model.
+    opts.mapper.init_min_num_inliers = 30
     opts.mapper.num_threads = num_threads
     opts.mapper.random_seed = seed
     opts.triangulation.random_seed = seed
+    # COLMAP skips points seen by only two images; in a two-image model every point is one.
+    opts.triangulation.ignore_two_view_tracks = False
     return opts
 
 

@@ -10,7 +10,7 @@ rover recorded it. See `pvt_app/recon/metrics.py` for the exact definitions.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -32,45 +32,74 @@ from pvt_app.recon.plyio import read_points_ply, read_truth_mesh
 DEFAULT_THRESHOLDS = (0.05, 0.1, 0.2)
 #: A registered image farther than this from the rover's recorded camera centre is flagged.
 DEFAULT_MAX_POSITION_ERROR_M = 1.0
+#: Coarse samples of the whole truth surface (candidate triangles for point distances).
+COARSE_SAMPLES = 400_000
 
 
 @dataclass(frozen=True)
 class Truth:
-    """The truth mesh and its surface samples, made once and reused across models."""
+    """The truth mesh with two sample sets, made once and reused across models:
+    `samples`, coarse samples of the whole surface (≤ `COARSE_SAMPLES`), used to find the
+    triangles near a model point; and, per face set, dense samples of the *target surface*
+    (the truth triangles whose centroid lies on a coarse face; the whole surface when no
+    faces are given) at `spacing_m`, used for recall, coverage and voxels."""
 
     mesh: object
     samples: TruthSamples
+    spacing_m: float = 0.07
+    seed: int = 0
+    _targets: dict[int, tuple[TruthSamples, np.ndarray]] = field(default_factory=dict, repr=False)
 
     @classmethod
-    def load(cls, path: str | Path, spacing_m: float = 0.05, seed: int = 0) -> Truth:
+    def load(cls, path: str | Path, spacing_m: float = 0.07, seed: int = 0) -> Truth:
         mesh = read_truth_mesh(path)
-        return cls(mesh, sample_truth(mesh, spacing_m, seed=seed))
+        return cls(mesh, sample_truth(mesh, spacing_m, max_samples=COARSE_SAMPLES, seed=seed), spacing_m, seed)
+
+    def target(self, faces: FaceSet | None, band_m: float | None = None) -> tuple[TruthSamples, np.ndarray]:
+        """Dense samples of the target surface and each sample's face (−1 without faces)."""
+        key = id(faces)
+        if key not in self._targets:
+            if faces is None:
+                dense = sample_truth(self.mesh, self.spacing_m, seed=self.seed)
+                self._targets[key] = (dense, np.full(len(dense.points), -1))
+            else:
+                band = default_band_m(faces) if band_m is None else band_m
+                centroid_face = assign_to_faces(self.mesh.triangles_center, faces, band)  # type: ignore[attr-defined]
+                picked = np.flatnonzero(centroid_face >= 0)
+                sub = self.mesh.submesh([picked], append=True)  # type: ignore[attr-defined]
+                dense = sample_truth(sub, self.spacing_m, seed=self.seed)
+                self._targets[key] = (dense, centroid_face[picked][dense.triangle])
+        return self._targets[key]
 
 
 def evaluate_points(
     points: np.ndarray, truth: Truth, thresholds: tuple[float, ...] = DEFAULT_THRESHOLDS,
     faces: FaceSet | None = None, criterion_m: float | None = None, voxel_m: float = 0.2,
 ) -> dict[str, Any]:
-    """Every metric for model points [N, 3] (site m). `criterion_m`: the distance at which
-    a face counts as reconstructed (half its truth surface within it of a model point);
-    default 2 × the largest threshold."""
+    """Every metric for model points [N, 3] (site m). Precision and the median error use all
+    model points against the whole truth mesh; recall, voxels and per-face coverage use
+    the target surface (the truth on the coarse faces, or all of it without faces) and, for
+    voxels, the model points on the faces. `criterion_m`: a face counts as reconstructed
+    when half its truth surface is within it of a model point; default 2 × the largest
+    threshold."""
+    points = np.asarray(points, float).reshape(-1, 3)
     criterion_m = 2 * max(thresholds) if criterion_m is None else criterion_m
+    target, truth_face = truth.target(faces)
     model_to_truth = distances_to_mesh(truth.mesh, truth.samples, points)
-    truth_to_model = distances_to_points(truth.samples.points, points)
+    truth_to_model = distances_to_points(target.points, points)
     out: dict[str, Any] = {"points": int(len(points)), "thresholds_m": list(thresholds)}
     out.update(precision_recall(model_to_truth, truth_to_model, thresholds))
     out["median_error_m"] = float(np.median(model_to_truth)) if len(points) else None
-    out["voxels"] = voxel_metrics(points, truth.samples.points, voxel_m)
-    out["truth_sample_spacing_m"] = truth.samples.spacing_m
-    if faces is not None:
-        band = default_band_m(faces)
-        truth_face = assign_to_faces(truth.samples.points, faces, band)
-        model_face = assign_to_faces(points, faces, band)
-        on_faces = truth_face >= 0
-        out["recall_on_faces"] = precision_recall(model_to_truth, truth_to_model[on_faces], thresholds)["recall"]
-        out["face_criterion"] = {"distance_m": criterion_m, "share": 0.5, "band_m": band}
-        out["faces"] = face_results(faces, truth_face, truth_to_model, model_face, model_to_truth,
-                                    thresholds, criterion_m)
+    out["truth_sample_spacing_m"] = target.spacing_m
+    if faces is None:
+        out["voxels"] = voxel_metrics(points, target.points, voxel_m)
+        return out
+    band = default_band_m(faces)
+    model_face = assign_to_faces(points, faces, band)
+    out["voxels"] = voxel_metrics(points[model_face >= 0], target.points, voxel_m)
+    out["face_criterion"] = {"distance_m": criterion_m, "share": 0.5, "band_m": band}
+    out["faces"] = face_results(faces, truth_face, truth_to_model, model_face, model_to_truth,
+                                thresholds, criterion_m)
     return out
 
 

@@ -6,7 +6,7 @@ Definitions (distances in site metres):
 
 - *precision(d)*: share of model points whose distance to the truth surface is ≤ d. The
   distance is point-to-triangle (trimesh's closest point on the mesh).
-- *recall(d)*: share of truth surface samples (area-uniform, `truth_samples`) whose
+- *recall(d)*: share of truth surface samples (area-uniform, `sample_truth`) whose
   distance to the nearest model point is ≤ d (a k-d tree over the model points).
 - *F(d)* = 2PR / (P + R), 0 when both are 0.
 - *median error*: median of the model points' distances to the truth surface.
@@ -16,11 +16,14 @@ Definitions (distances in site metres):
   spurious = |model voxels \\ truth voxels| / |model voxels|, both in percent. The thesis
   voxelised the LIDAR model's vertices; we voxelise dense surface samples instead (spacing
   at most half a voxel), so every voxel the truth surface passes through is occupied.
+  `pvt evaluate` restricts both to the target surface when the run's site gives faces: the
+  truth triangles on the coarse faces, and the model points on those faces.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -33,6 +36,15 @@ class TruthSamples:
     points: np.ndarray
     triangle: np.ndarray
     spacing_m: float
+    _cache: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+
+    def tree(self) -> Any:
+        """A k-d tree over the samples, built once."""
+        if "tree" not in self._cache:
+            from scipy.spatial import cKDTree
+
+            self._cache["tree"] = cKDTree(self.points)
+        return self._cache["tree"]
 
 
 def sample_truth(mesh: object, spacing_m: float = 0.05, max_samples: int = 2_000_000,
@@ -59,13 +71,12 @@ def distances_to_mesh(mesh: object, truth: TruthSamples, points: np.ndarray, k: 
     the answer is still at most the distance to the nearest sample, so the error is below
     the sample spacing (and zero when the samples are dense against the triangles)."""
     import trimesh
-    from scipy.spatial import cKDTree
 
     points = np.asarray(points, float).reshape(-1, 3)
     if len(points) == 0:
         return np.zeros(0)
     k = min(k, len(truth.points))
-    tree = cKDTree(truth.points)
+    tree = truth.tree()
     triangles = np.asarray(mesh.triangles)  # type: ignore[attr-defined]
     out = np.empty(len(points))
     for start in range(0, len(points), chunk):
@@ -108,11 +119,12 @@ def precision_recall(model_to_truth: np.ndarray, truth_to_model: np.ndarray,
 
 
 def voxel_keys(points: np.ndarray, voxel_m: float) -> np.ndarray:
-    """The distinct voxels [K, 3] (integer indices on a grid anchored at the origin) that
-    contain at least one of `points` [N, 3]."""
+    """The distinct voxels [K] that contain at least one of `points` [N, 3], as one int64
+    key per voxel (indices on a grid anchored at the origin, 21 bits each)."""
     if len(points) == 0:
-        return np.zeros((0, 3), np.int64)
-    return np.unique(np.floor(np.asarray(points, float) / voxel_m).astype(np.int64), axis=0)
+        return np.zeros(0, np.int64)
+    ijk = np.floor(np.asarray(points, float) / voxel_m).astype(np.int64) + (1 << 20)
+    return np.unique((ijk[:, 0] << 42) | (ijk[:, 1] << 21) | ijk[:, 2])
 
 
 def voxel_metrics(model_points: np.ndarray, truth_points: np.ndarray, voxel_m: float = 0.2) -> dict[str, float]:
@@ -120,7 +132,7 @@ def voxel_metrics(model_points: np.ndarray, truth_points: np.ndarray, voxel_m: f
     by the model) and `spurious_voxels_pct` (model voxels not occupied by the truth), with
     the voxel counts."""
     vm, vt = voxel_keys(model_points, voxel_m), voxel_keys(truth_points, voxel_m)
-    both = _count_common(vm, vt)
+    both = len(np.intersect1d(vm, vt, assume_unique=True))
     return {
         "voxel_m": voxel_m,
         "truth_voxels": int(len(vt)),
@@ -128,10 +140,3 @@ def voxel_metrics(model_points: np.ndarray, truth_points: np.ndarray, voxel_m: f
         "voxel_coverage_pct": 100.0 * both / len(vt) if len(vt) else 0.0,
         "spurious_voxels_pct": 100.0 * (len(vm) - both) / len(vm) if len(vm) else 0.0,
     }
-
-
-def _count_common(a: np.ndarray, b: np.ndarray) -> int:
-    """Rows common to two arrays of distinct integer rows."""
-    if len(a) == 0 or len(b) == 0:
-        return 0
-    return len(a) + len(b) - len(np.unique(np.concatenate([a, b]), axis=0))

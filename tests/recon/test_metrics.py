@@ -18,7 +18,7 @@ def wall() -> Truth:
     """A 4 m × 2 m vertical wall in the plane y = 0, facing −y (north wall of a pit seen from the south)."""
     mesh = trimesh.Trimesh(vertices=[[-2, 0, -2], [2, 0, -2], [2, 0, 0], [-2, 0, 0]], faces=[[0, 1, 2], [0, 2, 3]])
     mesh = mesh.subdivide().subdivide()
-    return Truth(mesh, sample_truth(mesh, spacing_m=0.02, seed=1))
+    return Truth(mesh, sample_truth(mesh, spacing_m=0.02, seed=1), spacing_m=0.02, seed=1)
 
 
 def wall_face() -> FaceSet:

@@ -1,0 +1,188 @@
+"""`pvt reconstruct`, `pvt evaluate`, `pvt experiment planned-vs-random` and
+`pvt bench recon`: argument parsing and printing; the work is in the modules they call."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from pvt_app.errors import InputError
+
+AddCommand = Callable[[str, Callable[[argparse.Namespace], int], str], argparse.ArgumentParser]
+
+
+def parse_thresholds(text: str, source: str = "--thresholds") -> tuple[float, ...]:
+    try:
+        values = tuple(float(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise InputError(None, source, f"expected distances in metres such as 0.05,0.1,0.2, got {text!r}") from None
+    if not values or min(values) <= 0:
+        raise InputError(None, source, f"expected positive distances in metres, got {text!r}")
+    return values
+
+
+def _print_json(data: dict[str, Any]) -> None:
+    json.dump(data, sys.stdout, indent=1)
+    sys.stdout.write("\n")
+
+
+def run_reconstructor(name: str, run_dir: str, out_dir: str, **options: Any) -> dict[str, Any]:
+    """Look up a reconstructor plugin and run it; a failure inside the plugin becomes a
+    one-line `ReconstructionError` naming it."""
+    from pvt_app.plugins import default_host
+
+    plugin = default_host().get("reconstructors", name, None, "--reconstructor")
+    try:
+        return plugin.reconstruct(run_dir, out_dir, **options)
+    except InputError:
+        raise
+    except Exception as exc:
+        raise ReconstructionError(f"{name}: {exc}") from exc
+
+
+class ReconstructionError(Exception):
+    """A reconstructor failed; the session goes on."""
+
+
+def reconstruction_text(result: dict[str, Any], out_dir: str) -> str:
+    lines = [f"route {result['route']}: {result['registered_images']} of {result['input_images']} images "
+             f"registered, {result['points']} points, {result['seconds']:.1f} s"]
+    align = result.get("alignment")
+    if align:
+        lines.append(f"alignment to the rover poses: scale {align['scale']:.4g}, residual "
+                     f"{align['residual_m']:.3f} m / {align['residual_deg']:.2f}°")
+        worst = max(result["images"], key=lambda im: im["position_error_m"])
+        lines.append(f"worst image {worst['image']}: {worst['position_error_m']:.3f} m, "
+                     f"{worst['orientation_error_deg']:.2f}°")
+    else:
+        lines.append("no model: fewer than two images registered")
+    lines.append(f"note: {result['dense']}")
+    lines.append(f"wrote {out_dir}/points.ply, sparse/, recon.json")
+    return "\n".join(lines)
+
+
+def cmd_reconstruct(args: argparse.Namespace) -> int:
+    out = args.output or str(Path(args.run) / "model")
+    try:
+        result = run_reconstructor(args.reconstructor, args.run, out, route=args.route,
+                                   num_threads=args.threads, seed=args.seed, max_features=args.max_features)
+    except ReconstructionError as exc:
+        print(f"pvt: reconstruction failed: {exc}", file=sys.stderr)
+        return 1
+    if args.json:
+        _print_json(result)
+    else:
+        print(reconstruction_text(result, out))
+    return 0 if result.get("status") == "ok" else 1
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from pvt_app.recon.evaluate import evaluate_model, evaluation_text, read_recon
+
+    truth = args.truth
+    if truth is None:
+        run = read_recon(args.model).get("run")
+        truth = str(Path(run) / "truth.ply") if run else None
+        if truth is None:
+            raise InputError(args.model, "recon.json", "names no run; give --truth")
+    result = evaluate_model(args.model, truth, parse_thresholds(args.thresholds), criterion_m=args.criterion,
+                            max_position_error_m=args.max_position_error)
+    if args.output:
+        from pvt_app.fileio import write_json_atomic
+
+        write_json_atomic(args.output, result)
+    if args.json:
+        _print_json(result)
+    else:
+        print(evaluation_text(result))
+    return 0
+
+
+def cmd_experiment(args: argparse.Namespace) -> int:
+    from pvt_app.recon.experiment import experiment_text, planned_vs_random
+
+    result = planned_vs_random(args.site, trials=args.trials, seed=args.seed, planner=args.planner,
+                               pixels=args.pixels, workdir=args.workdir, max_features=args.max_features,
+                               tau_m=args.tau, progress=None if args.json else lambda m: print(m, file=sys.stderr))
+    if args.output:
+        from pvt_app.fileio import write_json_atomic
+
+        write_json_atomic(args.output, result)
+    if args.json:
+        _print_json(result)
+    else:
+        print(experiment_text(result))
+    return 0
+
+
+def cmd_bench_recon(args: argparse.Namespace) -> int:
+    from pvt_app.recon.bench import bench_recon, bench_recon_text
+
+    result = bench_recon(args.site, [int(n) for n in args.images.split(",")], args.pixels, args.repeat,
+                         args.workdir, max_features=args.max_features)
+    if args.output:
+        from pvt_app.fileio import write_json_atomic
+
+        write_json_atomic(args.output, result)
+    if args.json:
+        _print_json(result)
+    else:
+        print(bench_recon_text(result))
+    return 0
+
+
+def add_recon_commands(add: AddCommand, bench: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Register the reconstruction commands on the `pvt` parser."""
+    sp = add("reconstruct", cmd_reconstruct, "build a 3D model from a rover run (pycolmap), in the site frame")
+    sp.add_argument("run", help="a run directory written by `pvt simulate`")
+    sp.add_argument("-o", "--output", help="model directory (default RUN/model); replaced if it exists")
+    sp.add_argument("--route", choices=("sfm", "known-poses"), default="sfm",
+                    help="sfm: incremental mapping aligned to the rover poses; known-poses: triangulate from them")
+    sp.add_argument("--reconstructor", default="colmap", help="reconstructor plugin (default colmap)")
+    sp.add_argument("--max-features", type=int, default=4096, help="SIFT features per image (default 4096)")
+    sp.add_argument("--threads", type=int, default=2, help="threads (default 2, for reproducibility)")
+    sp.add_argument("--seed", type=int, default=0)
+    sp.add_argument("--json", action="store_true")
+
+    sp = add("evaluate", cmd_evaluate, "score a model against the truth terrain (precision, recall, F, voxels, faces)")
+    sp.add_argument("model", help="a model directory written by `pvt reconstruct`")
+    sp.add_argument("--truth", help="truth mesh (default: the run's truth.ply)")
+    sp.add_argument("--thresholds", default="0.05,0.1,0.2", help="distances in metres (default 0.05,0.1,0.2)")
+    sp.add_argument("--criterion", type=float,
+                    help="a face is reconstructed when half its truth surface is within this many metres of a "
+                         "model point (default 2 × the largest threshold)")
+    sp.add_argument("--max-position-error", type=float, default=1.0,
+                    help="flag registered images farther than this (m) from the rover's record (default 1)")
+    sp.add_argument("--json", action="store_true")
+    sp.add_argument("-o", "--output", help="also write the JSON here")
+
+    ex = add("experiment", lambda a: (ex.print_help(), 2)[1], "experiments of the thesis (§7.2)")
+    exsub = ex.add_subparsers(dest="experiment", metavar="EXPERIMENT")
+    sp = exsub.add_parser("planned-vs-random", help="thesis §7.2: each face's planned pair vs random pairs")
+    sp.set_defaults(func=cmd_experiment)
+    sp.add_argument("site", help="site file or built-in name")
+    sp.add_argument("--trials", type=int, default=10, help="random pairs per face (default 10)")
+    sp.add_argument("--seed", type=int, default=1)
+    sp.add_argument("--planner", default="tointrep")
+    sp.add_argument("--pixels", help="WIDTHxHEIGHT (default the site camera's)")
+    sp.add_argument("--max-features", type=int, default=4096)
+    sp.add_argument("--tau", type=float, help="3D resolution τ (m); a face is reconstructed when half its truth "
+                    "surface is within 2τ of a model point (default: see docs/experiments.md)")
+    sp.add_argument("--workdir", help="keep runs and models here (default a temporary folder)")
+    sp.add_argument("--json", action="store_true")
+    sp.add_argument("-o", "--output", help="also write the JSON here")
+
+    bp = bench.add_parser("recon", help="reconstruction time for N images of a simulated run")
+    bp.set_defaults(func=cmd_bench_recon)
+    bp.add_argument("--site", default="simple-pit")
+    bp.add_argument("--images", default="16,32", help="image counts (default 16,32)")
+    bp.add_argument("--pixels", default="1024x768")
+    bp.add_argument("--repeat", type=int, default=1, help="runs per count; medians are reported")
+    bp.add_argument("--max-features", type=int, default=4096)
+    bp.add_argument("--workdir")
+    bp.add_argument("--json", action="store_true")
+    bp.add_argument("-o", "--output")

@@ -1,0 +1,254 @@
+"""The experiment of thesis §7.2: for each face, its two planned views versus two views
+drawn at random from the nodes that see it, each pair reconstructed on its own.
+
+1. Plan the site (`--planner`), simulate the plan once with the simulated rover.
+2. Target faces: faces the plan images twice as a valid stereo pair (a view scored
+   "stereo pair"); the planned pair is that view and the face's first view.
+3. For each target face and each of `trials` trials, draw two distinct nodes (division,
+   position) uniformly from those where the face is visible from the position (the world's
+   visibility: facing, in the field of view, in range, clear line of sight) and lit in the
+   division (sun on the face at any illumination angle) — without regard to the view,
+   illumination and stereo limits. Render them with the rover's renderer at the division's
+   centre time.
+4. Reconstruct every pair on its own (incremental SfM, aligned to the recorded poses) and
+   the whole planned trajectory together, and score the target face against the truth.
+
+A face is *reconstructed* when at least half of its truth surface samples lie within 2τ of
+a model point, τ being the site's `camera.target_resolution_m` or, when unset, the 3D
+resolution the camera gives at the planned range by eq. 4.1: τ = p_ratio × range ×
+2 tan(fov_x / 2) / pixels_x, with the median range of the planned views. The per-face
+F-score is at 2τ over the face's truth samples and the model points on the face. An *SfM
+failure* is a pair for which COLMAP's mapper registers fewer than two images.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pvt_app.recon.faces import assign_to_faces, default_band_m
+from pvt_app.recon.metrics import distances_to_mesh, distances_to_points, f_score
+from pvt_app.recon.plyio import read_points_ply
+
+Progress = Callable[[str], None] | None
+
+
+def planned_pairs(score: Any) -> dict[int, tuple[int, int]]:
+    """Face → (stop of its first view, stop of the view that completed a stereo pair)."""
+    first: dict[int, int] = {}
+    pairs: dict[int, tuple[int, int]] = {}
+    for k, stop in enumerate(score.stops):
+        for view in stop.views:
+            if view.earned > 0 and view.face not in first:
+                first[view.face] = k
+            elif view.reason == "stereo pair" and view.face in first and view.face not in pairs:
+                pairs[view.face] = (first[view.face], k)
+    return pairs
+
+
+def seeing_nodes(world: Any, face: int) -> list[tuple[int, int]]:
+    """(division, position) pairs where `face` is visible from the position and lit."""
+    positions = np.flatnonzero(world.visible[:, face])
+    divisions = np.flatnonzero(world.lit[:, face])
+    return [(int(t), int(pos)) for t in divisions for pos in positions]
+
+
+def default_tau(world: Any, ranges_m: list[float]) -> float:
+    """τ (m): the site's target resolution, or eq. 4.1's resolution at the median range."""
+    cam = world.site.camera
+    if cam.target_resolution_m:
+        return float(cam.target_resolution_m)
+    gsd = float(np.median(ranges_m)) * 2 * np.tan(np.radians(cam.fov_deg[0]) / 2) / cam.pixels[0]
+    return float(cam.p_ratio * gsd)
+
+
+class FaceScorer:
+    """Scores model points on one face of the truth: coverage and F at 2τ."""
+
+    def __init__(self, truth_path: Path, faces: Any, tau_m: float) -> None:
+        from pvt_app.recon.evaluate import Truth
+
+        self.truth = Truth.load(truth_path, spacing_m=0.1)
+        self.faces, self.tau = faces, tau_m
+        self.band = default_band_m(faces)
+        self.truth_face = assign_to_faces(self.truth.samples.points, faces, self.band)
+
+    def score(self, points: np.ndarray, face: int) -> dict[str, Any]:
+        d = 2 * self.tau
+        on_face = points[assign_to_faces(points, self.faces, self.band) == face]
+        samples = self.truth.samples.points[self.truth_face == face]
+        to_model = distances_to_points(samples, on_face)
+        to_truth = distances_to_mesh(self.truth.mesh, self.truth.samples, on_face)
+        coverage = float(np.mean(to_model <= d)) if len(samples) else 0.0
+        precision = float(np.mean(to_truth <= d)) if len(on_face) else 0.0
+        return {"points_on_face": int(len(on_face)), "coverage": coverage, "precision": precision,
+                "f_score": f_score(precision, coverage), "reconstructed": coverage >= 0.5}
+
+
+def _reconstruct_pair(run_dir: Path, images: list[str], out: Path, max_features: int) -> dict[str, Any]:
+    from pvt_recon_colmap.pipeline import reconstruct_run
+
+    return reconstruct_run(run_dir, out, route="sfm", images=images, max_features=max_features)
+
+
+def _outcome(recon: dict[str, Any], scorer: FaceScorer, model_dir: Path, face: int) -> dict[str, Any]:
+    sfm_ok = recon["registered_images"] >= 2
+    points = read_points_ply(model_dir / "points.ply") if sfm_ok else np.zeros((0, 3))
+    scored = scorer.score(points, face)
+    errors = [im["position_error_m"] for im in recon.get("images", [])]
+    return {"sfm": sfm_ok, "registered": recon["registered_images"], "points": recon["points"],
+            "max_position_error_m": max(errors) if errors else None, **scored}
+
+
+def render_random_views(world: Any, inst: Any, plan: Any, score: Any, seed: int, pixels: Any,
+                        views: list[tuple[int, int, int]], out: Path, progress: Progress) -> list[str]:
+    """Render (face, division, position) views with the simulated rover into a run
+    directory `out`; returns the image names in order."""
+    from pvt_rover_sim.driver import SimRover
+
+    from pvt_app.rover.execute import site_camera, utc_at
+    from pvt_app.rover.runlog import RunLogWriter
+    from pvt_app.rover.types import RoverMission, View, vec3
+
+    camera = site_camera(world.site, pixels)
+    writer = RunLogWriter(out, overwrite=True)
+    mission = RoverMission(world, inst, plan, score, camera, seed, {"workers": 1}, writer.dir)
+    driver = SimRover().open(mission)
+    names = []
+    try:
+        writer.begin({"site": str(Path(world.loaded.path).resolve()), "plan": None, "instance_hash": inst.hash,
+                      "driver": "sim", "seed": seed, "experiment": "planned-vs-random", **driver.describe()}, camera)
+        for k, (face, division, position) in enumerate(views):
+            t = float(np.mean(world.division_bounds(division)))
+            view = View(k, position, face, t, vec3(world.cameras[position]), vec3(world.faces.center[face]),
+                        vec3(world.faces.normal[face]))
+            driver.clock = 0.0  # views are taken out of time order; each at its own division's centre
+            names.append(writer.capture(driver.capture(view), utc_at(world.site, t)))
+            if progress:
+                progress(f"rendered random view {k + 1}/{len(views)}: face {face}, division {division}, position {position}")
+        writer.finish("complete")
+    finally:
+        driver.close()
+    return names
+
+
+def planned_vs_random(site: str, trials: int = 10, seed: int = 1, planner: str = "tointrep",
+                      pixels: str | None = None, workdir: str | None = None, max_features: int = 4096,
+                      tau_m: float | None = None, progress: Progress = None) -> dict[str, Any]:
+    """Run the experiment; see the module docstring. Returns the JSON of
+    `pvt experiment planned-vs-random`."""
+    started = time.perf_counter()
+    if workdir is None:
+        with tempfile.TemporaryDirectory(prefix="pvt-experiment-") as tmp:
+            return _experiment(site, trials, seed, planner, pixels, Path(tmp), max_features, tau_m, progress, started)
+    return _experiment(site, trials, seed, planner, pixels, Path(workdir), max_features, tau_m, progress, started)
+
+
+def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | None, work: Path,
+                max_features: int, tau_m: float | None, progress: Progress, started: float) -> dict[str, Any]:
+    from pvt_app.fileio import write_json_atomic
+    from pvt_app.optwind.plan import plan_to_dict
+    from pvt_app.planning.run import run_planner
+    from pvt_app.recon.runfile import load_run
+    from pvt_app.rover.execute import parse_pixels, simulate
+    from pvt_app.site import load_site
+    from pvt_app.world import build_world
+    from pvt_app.world.instance import world_instance
+
+    say = progress or (lambda _m: None)
+    world = build_world(load_site(site))
+    inst = world_instance(world)
+    result = run_planner(planner, inst, seed=seed, time_limit_s=60)
+    plan_path = work / "plan.json"
+    write_json_atomic(plan_path, plan_to_dict(result.plan, result.instance))
+    size = parse_pixels(pixels)
+    say(f"planned with {result.label}: value {result.score.value_pct:.1f} %; simulating")
+    simulate(plan_path, site, work / "planned", seed=seed, pixels=size, overwrite=True)
+    run = load_run(work / "planned")
+    pairs = planned_pairs(result.score)
+    stops = result.score.stops
+    ranges = [float(world.range[stops[k].position, face]) for face, ks in pairs.items() for k in ks]
+    image_of = {(c.stop, c.face): c.image for c in run.captures}
+    tau = tau_m or default_tau(world, ranges)
+    scorer = FaceScorer(run.truth, world.faces, tau)
+    rng = np.random.default_rng(seed)
+    draws = {}
+    for face in sorted(pairs):
+        nodes = seeing_nodes(world, face)
+        draws[face] = [tuple(nodes[i] for i in rng.choice(len(nodes), 2, replace=False)) for _ in range(trials)]
+    flat = [(face, t, pos) for face in sorted(draws) for pair in draws[face] for (t, pos) in pair]
+    random_names = render_random_views(world, inst, result.plan, result.score, seed, size, flat,
+                                       work / "random", progress)
+    rows = []
+    for i, face in enumerate(sorted(pairs)):
+        names = [image_of[(k, face)] for k in pairs[face] if (k, face) in image_of]
+        if len(names) < 2:  # the rover lost one of the planned pictures: no planned pair to test
+            continue
+        model_dir = work / "models" / f"planned_f{face:03d}"
+        planned = _outcome(_reconstruct_pair(run.root, names, model_dir, max_features), scorer, model_dir, face)
+        say(f"face {face} planned: sfm {planned['sfm']}, coverage {planned['coverage']:.2f}")
+        randoms = []
+        for trial in range(trials):
+            k = 2 * (i * trials + trial)
+            model_dir = work / "models" / f"random_f{face:03d}_t{trial:02d}"
+            outcome = _outcome(_reconstruct_pair(work / "random", random_names[k:k + 2], model_dir, max_features),
+                               scorer, model_dir, face)
+            (t1, p1), (t2, p2) = draws[face][trial]
+            randoms.append({"trial": trial, "nodes": [[t1, p1], [t2, p2]], **outcome})
+            say(f"face {face} random {trial}: sfm {outcome['sfm']}, coverage {outcome['coverage']:.2f}")
+        rows.append({"face": face, "planned_views": names, "planned": planned, "random": randoms})
+    whole_dir = work / "models" / "whole"
+    whole_recon = _reconstruct_pair(run.root, [c.image for c in run.captures], whole_dir, max_features)
+    whole_points = read_points_ply(whole_dir / "points.ply") if whole_recon["registered_images"] >= 2 else np.zeros((0, 3))
+    whole = {"registered_images": whole_recon["registered_images"], "input_images": whole_recon["input_images"],
+             "points": whole_recon["points"],
+             "faces": {str(face): scorer.score(whole_points, face) for face in sorted(pairs)}}
+    return {
+        "site": site, "planner": result.label, "trials": trials, "seed": seed, "tau_m": tau,
+        "criterion": f"reconstructed: >= 50% of the face's truth surface within 2*tau = {2 * tau:.3f} m of a model point",
+        "pixels": list(run.intrinsics()[:2]), "max_features": max_features,
+        "planned": _totals([r["planned"] for r in rows]),
+        "random": _totals([t for r in rows for t in r["random"]]),
+        "faces": rows, "whole_trajectory": whole, "seconds": time.perf_counter() - started,
+    }
+
+
+def _totals(outcomes: list[dict[str, Any]]) -> dict[str, Any]:
+    return {
+        "pairs": len(outcomes),
+        "faces_targeted": len(outcomes),
+        "faces_reconstructed": sum(o["reconstructed"] for o in outcomes),
+        "sfm_failures": sum(not o["sfm"] for o in outcomes),
+        "mean_f_score": float(np.mean([o["f_score"] for o in outcomes])) if outcomes else 0.0,
+    }
+
+
+def experiment_text(result: dict[str, Any]) -> str:
+    """Per-face table shaped like thesis Table 7.2, then the totals."""
+    lines = [f"site {result['site']}  planner {result['planner']}  trials {result['trials']}  seed {result['seed']}  "
+             f"τ {result['tau_m']:.3f} m", result["criterion"], "",
+             f"{'face':>4}  {'planned':<28}  {'random: no SfM':>14} {'misses face':>11} {'reconstructed':>13}  mean F"]
+    for row in result["faces"]:
+        p = row["planned"]
+        r = row["random"]
+        no_sfm = sum(not t["sfm"] for t in r)
+        ok = sum(t["reconstructed"] for t in r)
+        planned = f"{'reconstructed' if p['reconstructed'] else ('no SfM' if not p['sfm'] else 'misses face')}" \
+                  f" (F {p['f_score']:.2f})"
+        lines.append(f"{row['face']:>4}  {planned:<28}  {no_sfm:>14} {len(r) - no_sfm - ok:>11} {ok:>13}  "
+                     f"{np.mean([t['f_score'] for t in r]):.2f}")
+    for label in ("planned", "random"):
+        t = result[label]
+        lines.append(f"{label:<8} {t['faces_reconstructed']} of {t['faces_targeted']} reconstructed, "
+                     f"{t['sfm_failures']} SfM failures, mean F {t['mean_f_score']:.2f}")
+    w = result["whole_trajectory"]
+    done = sum(f["reconstructed"] for f in w["faces"].values())
+    lines.append(f"whole trajectory: {w['registered_images']} of {w['input_images']} images registered, "
+                 f"{w['points']} points, {done} of {len(w['faces'])} target faces reconstructed")
+    lines.append(f"{result['seconds']:.0f} s")
+    return "\n".join(lines)
