@@ -8,7 +8,7 @@ import sys
 CORE = [
     "pvt_app.cli", "pvt_app.site", "pvt_app.world", "pvt_app.world.instance", "pvt_app.optwind.value",
     "pvt_app.optwind.plan", "pvt_app.plugins", "pvt_app.hookspecs", "pvt_coarse_basic",
-    "pvt_sun_analytic", "pvt_planner_greedy",
+    "pvt_sun_analytic", "pvt_planner_greedy", "pvt_app.recon.evaluate", "pvt_app.recon.commands",
 ]
 
 

@@ -27,12 +27,14 @@ DENSE_NOTE = ("dense PatchMatch stereo needs a CUDA build of COLMAP; the CPU pyc
 
 def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm",
                     images: list[str] | None = None, num_threads: int = 2, seed: int = 0,
-                    max_image_size: int = -1, max_features: int = 4096, quiet: bool = True) -> dict[str, Any]:
+                    max_image_size: int = -1, max_features: int = 4096, quiet: bool = True,
+                    also_known_poses: bool = False) -> dict[str, Any]:
     """Reconstruct the captures of a run (all, or those whose image names are in `images`);
     `route` is `sfm` (incremental mapping, then alignment to the rover poses) or
     `known-poses` (triangulation from the recorded poses). `max_features`: SIFT features
     per image; `max_image_size`: longest side images are scaled to (−1: as they are).
-    Returns the `recon.json` dict."""
+    `also_known_poses` (with `sfm`): also triangulate the same matches from the recorded
+    poses into `out_dir/known-poses/`. Returns the `recon.json` dict."""
     import pycolmap
 
     if quiet:
@@ -57,6 +59,15 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
     result = _finish(run, captures, model, out, route)
     result.update({"seconds": time.perf_counter() - started, "max_features": max_features,
                    "num_threads": num_threads, "seed": seed})
+    if also_known_poses and route == "sfm":
+        known = out / "known-poses"
+        (known / "sparse").mkdir(parents=True)
+        begun = time.perf_counter()
+        extra = _finish(run, captures, _triangulate_known(database, run, captures, known, num_threads, seed),
+                        known, "known-poses")
+        extra["seconds"] = time.perf_counter() - begun
+        write_json_atomic(known / "recon.json", extra)
+        result["known_poses"] = {"points": extra["points"], "dir": "known-poses"}
     write_json_atomic(out / "recon.json", result)
     return result
 

@@ -90,7 +90,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         if truth is None:
             raise InputError(args.model, "recon.json", "names no run; give --truth")
     result = evaluate_model(args.model, truth, parse_thresholds(args.thresholds), criterion_m=args.criterion,
-                            max_position_error_m=args.max_position_error)
+                            max_position_error_m=args.max_position_error, spacing_m=args.spacing)
     if args.output:
         from pvt_app.fileio import write_json_atomic
 
@@ -157,6 +157,8 @@ def add_recon_commands(add: AddCommand, bench: argparse._SubParsersAction) -> No
                          "model point (default 2 × the largest threshold)")
     sp.add_argument("--max-position-error", type=float, default=1.0,
                     help="flag registered images farther than this (m) from the rover's record (default 1)")
+    sp.add_argument("--spacing", type=float, default=0.07,
+                    help="truth surface sampling (m; default 0.07, at most half the 0.2 m voxel)")
     sp.add_argument("--json", action="store_true")
     sp.add_argument("-o", "--output", help="also write the JSON here")
 

@@ -130,16 +130,17 @@ def registration_check(recon: dict[str, Any], max_error_m: float) -> dict[str, A
 def evaluate_model(
     model_dir: str | Path, truth_path: str | Path, thresholds: tuple[float, ...] = DEFAULT_THRESHOLDS,
     faces: FaceSet | None = None, criterion_m: float | None = None,
-    max_position_error_m: float = DEFAULT_MAX_POSITION_ERROR_M,
+    max_position_error_m: float = DEFAULT_MAX_POSITION_ERROR_M, spacing_m: float = 0.07,
 ) -> dict[str, Any]:
     """`pvt evaluate`: the metrics of `evaluate_points` for `model_dir/points.ply`, plus the
     registration check of `model_dir/recon.json`. The faces default to the coarse faces of
-    the site recorded in the model's run."""
+    the site recorded in the model's run; `spacing_m` is the truth sampling (keep it at most
+    half a voxel for the voxel figures)."""
     recon = read_recon(model_dir)
     points = read_points_ply(Path(model_dir) / "points.ply")
     if faces is None and recon.get("site"):
         faces = site_faces(recon["site"])
-    result = evaluate_points(points, Truth.load(truth_path), thresholds, faces, criterion_m)
+    result = evaluate_points(points, Truth.load(truth_path, spacing_m), thresholds, faces, criterion_m)
     check = registration_check(recon, max_position_error_m)
     result.update({"model": str(model_dir), "truth": str(truth_path), "route": recon.get("route"),
                    "registered_images": check["registered_images"], "registration": check})

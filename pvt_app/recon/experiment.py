@@ -16,7 +16,10 @@ drawn at random from the nodes that see it, each pair reconstructed on its own.
 A face is *reconstructed* when at least half of its truth surface samples lie within 2τ of
 a model point, τ being the site's `camera.target_resolution_m` or, when unset, the 3D
 resolution the camera gives at the planned range by eq. 4.1: τ = p_ratio × range ×
-2 tan(fov_x / 2) / pixels_x, with the median range of the planned views. The per-face
+2 tan(fov_x / 2) / pixels_x, with the median range of the planned views and the width of
+the pictures taken. Each pair's matches are also triangulated from the recorded poses
+(reported under `known_poses`), which separates what the poses cost from what the matches
+give. The per-face
 F-score is at 2τ over the face's truth samples and the model points on the face. An *SfM
 failure* is a pair for which COLMAP's mapper registers fewer than two images.
 """
@@ -58,12 +61,13 @@ def seeing_nodes(world: Any, face: int) -> list[tuple[int, int]]:
     return [(int(t), int(pos)) for t in divisions for pos in positions]
 
 
-def default_tau(world: Any, ranges_m: list[float]) -> float:
-    """τ (m): the site's target resolution, or eq. 4.1's resolution at the median range."""
+def default_tau(world: Any, ranges_m: list[float], width_px: int) -> float:
+    """τ (m): the site's target resolution, or eq. 4.1's resolution at the median range for
+    images `width_px` wide (the pictures actually taken)."""
     cam = world.site.camera
     if cam.target_resolution_m:
         return float(cam.target_resolution_m)
-    gsd = float(np.median(ranges_m)) * 2 * np.tan(np.radians(cam.fov_deg[0]) / 2) / cam.pixels[0]
+    gsd = float(np.median(ranges_m)) * 2 * np.tan(np.radians(cam.fov_deg[0]) / 2) / width_px
     return float(cam.p_ratio * gsd)
 
 
@@ -93,16 +97,21 @@ class FaceScorer:
 def _reconstruct_pair(run_dir: Path, images: list[str], out: Path, max_features: int) -> dict[str, Any]:
     from pvt_recon_colmap.pipeline import reconstruct_run
 
-    return reconstruct_run(run_dir, out, route="sfm", images=images, max_features=max_features)
+    return reconstruct_run(run_dir, out, route="sfm", images=images, max_features=max_features,
+                           also_known_poses=True)
 
 
 def _outcome(recon: dict[str, Any], scorer: FaceScorer, model_dir: Path, face: int) -> dict[str, Any]:
+    """The SfM model's result (`sfm`, `registered`, coverage, F, `reconstructed`) and, under
+    `known_poses`, the same matches triangulated from the recorded poses."""
     sfm_ok = recon["registered_images"] >= 2
     points = read_points_ply(model_dir / "points.ply") if sfm_ok else np.zeros((0, 3))
     scored = scorer.score(points, face)
     errors = [im["position_error_m"] for im in recon.get("images", [])]
+    known = read_points_ply(model_dir / "known-poses" / "points.ply")
     return {"sfm": sfm_ok, "registered": recon["registered_images"], "points": recon["points"],
-            "max_position_error_m": max(errors) if errors else None, **scored}
+            "max_position_error_m": max(errors) if errors else None, **scored,
+            "known_poses": {"points": int(len(known)), **scorer.score(known, face)}}
 
 
 def render_random_views(world: Any, inst: Any, plan: Any, score: Any, seed: int, pixels: Any,
@@ -174,7 +183,7 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
     stops = result.score.stops
     ranges = [float(world.range[stops[k].position, face]) for face, ks in pairs.items() for k in ks]
     image_of = {(c.stop, c.face): c.image for c in run.captures}
-    tau = tau_m or default_tau(world, ranges)
+    tau = tau_m or default_tau(world, ranges, run.intrinsics()[0])
     scorer = FaceScorer(run.truth, world.faces, tau)
     rng = np.random.default_rng(seed)
     draws = {}
@@ -219,12 +228,21 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
 
 
 def _totals(outcomes: list[dict[str, Any]]) -> dict[str, Any]:
+    known = [o["known_poses"] for o in outcomes]
     return {
         "pairs": len(outcomes),
         "faces_targeted": len(outcomes),
         "faces_reconstructed": sum(o["reconstructed"] for o in outcomes),
         "sfm_failures": sum(not o["sfm"] for o in outcomes),
         "mean_f_score": float(np.mean([o["f_score"] for o in outcomes])) if outcomes else 0.0,
+        "mean_coverage": float(np.mean([o["coverage"] for o in outcomes])) if outcomes else 0.0,
+        "mean_points_on_face": float(np.mean([o["points_on_face"] for o in outcomes])) if outcomes else 0.0,
+        "known_poses": {
+            "faces_reconstructed": sum(k["reconstructed"] for k in known),
+            "mean_f_score": float(np.mean([k["f_score"] for k in known])) if known else 0.0,
+            "mean_coverage": float(np.mean([k["coverage"] for k in known])) if known else 0.0,
+            "mean_points_on_face": float(np.mean([k["points_on_face"] for k in known])) if known else 0.0,
+        },
     }
 
 
@@ -232,20 +250,30 @@ def experiment_text(result: dict[str, Any]) -> str:
     """Per-face table shaped like thesis Table 7.2, then the totals."""
     lines = [f"site {result['site']}  planner {result['planner']}  trials {result['trials']}  seed {result['seed']}  "
              f"τ {result['tau_m']:.3f} m", result["criterion"], "",
-             f"{'face':>4}  {'planned':<28}  {'random: no SfM':>14} {'misses face':>11} {'reconstructed':>13}  mean F"]
+             "SfM model (known-pose triangulation of the same matches in brackets)",
+             f"{'face':>4}  {'planned':<34}  {'random: no SfM':>14} {'misses face':>11} {'reconstructed':>13}  "
+             f"{'mean F':>11}  {'mean cover':>11}"]
     for row in result["faces"]:
         p = row["planned"]
         r = row["random"]
         no_sfm = sum(not t["sfm"] for t in r)
         ok = sum(t["reconstructed"] for t in r)
-        planned = f"{'reconstructed' if p['reconstructed'] else ('no SfM' if not p['sfm'] else 'misses face')}" \
-                  f" (F {p['f_score']:.2f})"
-        lines.append(f"{row['face']:>4}  {planned:<28}  {no_sfm:>14} {len(r) - no_sfm - ok:>11} {ok:>13}  "
-                     f"{np.mean([t['f_score'] for t in r]):.2f}")
+        kp = p["known_poses"]
+        state = "reconstructed" if p["reconstructed"] else ("no SfM" if not p["sfm"] else "misses face")
+        planned = f"{state} F {p['f_score']:.2f} [{'yes' if kp['reconstructed'] else 'no'} F {kp['f_score']:.2f}]"
+        ok_kp = sum(t["known_poses"]["reconstructed"] for t in r)
+        mean_f = f"{np.mean([t['f_score'] for t in r]):.2f} [{np.mean([t['known_poses']['f_score'] for t in r]):.2f}]"
+        cover = f"{np.mean([t['coverage'] for t in r]):.2f} [{np.mean([t['known_poses']['coverage'] for t in r]):.2f}]"
+        lines.append(f"{row['face']:>4}  {planned:<34}  {no_sfm:>14} {len(r) - no_sfm - ok:>11} "
+                     f"{f'{ok} [{ok_kp}]':>13}  {mean_f:>11}  {cover:>11}")
     for label in ("planned", "random"):
         t = result[label]
-        lines.append(f"{label:<8} {t['faces_reconstructed']} of {t['faces_targeted']} reconstructed, "
-                     f"{t['sfm_failures']} SfM failures, mean F {t['mean_f_score']:.2f}")
+        k = t["known_poses"]
+        lines.append(f"{label:<8} {t['faces_reconstructed']} of {t['faces_targeted']} reconstructed "
+                     f"[{k['faces_reconstructed']} with known poses], {t['sfm_failures']} SfM failures, "
+                     f"mean F {t['mean_f_score']:.2f} [{k['mean_f_score']:.2f}], mean coverage "
+                     f"{t['mean_coverage']:.2f} [{k['mean_coverage']:.2f}], mean points on the face "
+                     f"{t['mean_points_on_face']:.0f} [{k['mean_points_on_face']:.0f}]")
     w = result["whole_trajectory"]
     done = sum(f["reconstructed"] for f in w["faces"].values())
     lines.append(f"whole trajectory: {w['registered_images']} of {w['input_images']} images registered, "

@@ -17,12 +17,12 @@ pytest.importorskip("pycolmap")
 
 @pytest.fixture(scope="module")
 def faulted_run(tmp_path_factory):
-    """simple-pit planned with tointrep, simulated at 640×480 with the drive to stop 3 failing:
+    """simple-pit planned with tointrep, simulated at 480×360 with the drive to stop 3 failing:
     a partial run of the 7 pictures of stops 0–2 (of 10 planned)."""
     work = tmp_path_factory.mktemp("chain")
     assert main(["plan", "simple-pit", "-o", str(work / "plan.json")]) == 0
     assert main(["simulate", str(work / "plan.json"), "--site", "simple-pit", "-o", str(work / "run"),
-                 "--pixels", "640x480", "--fault", "drive@3", "--workers", "1", "-q"]) == 0
+                 "--pixels", "480x360", "--fault", "drive@3", "--workers", "1", "-q"]) == 0
     return work / "run"
 
 
@@ -42,7 +42,7 @@ def test_the_whole_chain_gives_a_model_near_the_truth(faulted_run):
     model = faulted_run / "model"
     if not (model / "recon.json").is_file():
         main(["reconstruct", str(faulted_run), "-o", str(model), "--route", "known-poses"])
-    result = evaluate_model(model, faulted_run / "truth.ply", (0.25, 1.0))
+    result = evaluate_model(model, faulted_run / "truth.ply", (0.25, 1.0), spacing_m=0.25)
     assert result["median_error_m"] < 0.3
     assert result["precision"]["1"] >= 0.8
     assert sum(face["points"] for face in result["faces"]) > 20
@@ -59,7 +59,7 @@ def test_sfm_on_a_known_wall_registers_every_image_where_it_was(wall_run):
     assert recon["registered_images"] == 4
     assert max(im["position_error_m"] for im in recon["images"]) < 0.02  # 2 cm at 5 m
     assert max(im["orientation_error_deg"] for im in recon["images"]) < 0.2
-    result = evaluate_model(wall_run / "model", wall_run / "truth.ply", (0.02, 0.05))
+    result = evaluate_model(wall_run / "model", wall_run / "truth.ply", (0.02, 0.05), spacing_m=0.02)
     # one pixel covers 5 m / 288 px = 1.7 cm of the wall: the points sit within about a pixel of it
     assert result["median_error_m"] < 0.017 and result["precision"]["0.05"] > 0.95
 

@@ -1,0 +1,77 @@
+"""`pvt bench recon`: how long the pycolmap reconstruction takes for N images.
+
+The images are rendered once by the simulated rover: N views drawn (seed 0) from the
+(division, position, face) nodes where a face is visible and lit, at the given pixel
+count. Each image count is then reconstructed (SfM route, exhaustive matching, 2 threads)
+`repeat` times and the median wall-clock time reported with the images registered and the
+points made.
+"""
+
+from __future__ import annotations
+
+import statistics
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def bench_views(world: Any, n: int, seed: int = 0) -> list[tuple[int, int, int]]:
+    """n (face, division, position) views where the face is visible and lit, drawn
+    without replacement (with replacement only if there are fewer than n)."""
+    from pvt_app.recon.experiment import seeing_nodes
+
+    nodes = [(face, t, pos) for face in range(len(world.faces)) for t, pos in seeing_nodes(world, face)]
+    rng = np.random.default_rng(seed)
+    picked = rng.choice(len(nodes), n, replace=len(nodes) < n)
+    return [nodes[i] for i in picked]
+
+
+def bench_recon(site: str, counts: list[int], pixels: str, repeat: int = 1, workdir: str | None = None,
+                max_features: int = 4096) -> dict[str, Any]:
+    if workdir is None:
+        with tempfile.TemporaryDirectory(prefix="pvt-bench-recon-") as tmp:
+            return _bench(site, counts, pixels, repeat, Path(tmp), max_features)
+    return _bench(site, counts, pixels, repeat, Path(workdir), max_features)
+
+
+def _bench(site: str, counts: list[int], pixels: str, repeat: int, work: Path, max_features: int) -> dict[str, Any]:
+    from pvt_recon_colmap.pipeline import reconstruct_run
+
+    from pvt_app.optwind.plan import Plan
+    from pvt_app.optwind.value import score_plan
+    from pvt_app.recon.experiment import render_random_views
+    from pvt_app.rover.execute import parse_pixels
+    from pvt_app.site import load_site
+    from pvt_app.world import build_world
+    from pvt_app.world.instance import world_instance
+
+    world = build_world(load_site(site))
+    inst = world_instance(world)
+    plan = Plan(())
+    views = bench_views(world, max(counts))
+    t0 = time.perf_counter()
+    names = render_random_views(world, inst, plan, score_plan(inst, plan), 0, parse_pixels(pixels), views,
+                                work / "run", None)
+    render_s = time.perf_counter() - t0
+    rows = []
+    for n in counts:
+        runs = [reconstruct_run(work / "run", work / f"model{n}", images=names[:n], max_features=max_features)
+                for _ in range(repeat)]
+        rows.append({"images": n, "median_s": statistics.median(r["seconds"] for r in runs),
+                     "seconds": [r["seconds"] for r in runs], "registered": runs[-1]["registered_images"],
+                     "points": runs[-1]["points"]})
+    return {"site": site, "pixels": pixels, "max_features": max_features, "threads": 2, "repeat": repeat,
+            "render_s": render_s, "rows": rows}
+
+
+def bench_recon_text(result: dict[str, Any]) -> str:
+    lines = [f"site {result['site']}  {result['pixels']}  ≤{result['max_features']} SIFT features  "
+             f"{result['threads']} threads  repeat {result['repeat']}  (rendering took {result['render_s']:.0f} s)",
+             f"{'images':>6} {'median s':>9} {'s/image':>8} {'registered':>10} {'points':>7}"]
+    for r in result["rows"]:
+        lines.append(f"{r['images']:>6} {r['median_s']:>9.1f} {r['median_s'] / r['images']:>8.2f} "
+                     f"{r['registered']:>10} {r['points']:>7}")
+    return "\n".join(lines)
