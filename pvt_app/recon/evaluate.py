@@ -38,17 +38,29 @@ COARSE_SAMPLES = 400_000
 
 @dataclass(frozen=True)
 class Truth:
-    """The truth mesh with two sample sets, made once and reused across models:
-    `samples`, coarse samples of the whole surface (≤ `COARSE_SAMPLES`), used to find the
-    triangles near a model point; and, per face set, dense samples of the *target surface*
-    (the truth triangles whose centroid lies on a coarse face; the whole surface when no
-    faces are given) at `spacing_m`, used for recall, coverage and voxels."""
+    """The truth mesh, made once and reused across models: `samples`, coarse samples of the
+    whole surface (≤ `COARSE_SAMPLES`); a k-d tree over its triangle centroids (point
+    distances); and, per face set, dense samples of the *target surface* (the truth
+    triangles whose centroid lies on a coarse face; the whole surface when no faces are
+    given) at `spacing_m`, used for recall, coverage and voxels."""
 
     mesh: object
     samples: TruthSamples
     spacing_m: float = 0.07
     seed: int = 0
     _targets: dict[int, tuple[TruthSamples, np.ndarray]] = field(default_factory=dict, repr=False)
+    _cache: dict[str, Any] = field(default_factory=dict, repr=False)
+
+    def centroid_tree(self) -> Any:
+        if "centroids" not in self._cache:
+            from scipy.spatial import cKDTree
+
+            self._cache["centroids"] = cKDTree(np.asarray(self.mesh.triangles_center))  # type: ignore[attr-defined]
+        return self._cache["centroids"]
+
+    def distances(self, points: np.ndarray) -> np.ndarray:
+        """Distance [N] (m) from points [N, 3] to the truth surface."""
+        return distances_to_mesh(self.mesh, points, self.centroid_tree())
 
     @classmethod
     def load(cls, path: str | Path, spacing_m: float = 0.07, seed: int = 0) -> Truth:
@@ -85,7 +97,7 @@ def evaluate_points(
     points = np.asarray(points, float).reshape(-1, 3)
     criterion_m = 2 * max(thresholds) if criterion_m is None else criterion_m
     target, truth_face = truth.target(faces)
-    model_to_truth = distances_to_mesh(truth.mesh, truth.samples, points)
+    model_to_truth = truth.distances(points)
     truth_to_model = distances_to_points(target.points, points)
     out: dict[str, Any] = {"points": int(len(points)), "thresholds_m": list(thresholds)}
     out.update(precision_recall(model_to_truth, truth_to_model, thresholds))

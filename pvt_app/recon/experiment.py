@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from pvt_app.recon.faces import assign_to_faces, default_band_m
-from pvt_app.recon.metrics import distances_to_mesh, distances_to_points, f_score
+from pvt_app.recon.metrics import distances_to_points, f_score
 from pvt_app.recon.plyio import read_points_ply
 
 Progress = Callable[[str], None] | None
@@ -87,7 +87,7 @@ class FaceScorer:
         on_face = points[assign_to_faces(points, self.faces, self.band) == face]
         samples = self.truth.samples.points[self.truth_face == face]
         to_model = distances_to_points(samples, on_face)
-        to_truth = distances_to_mesh(self.truth.mesh, self.truth.samples, on_face)
+        to_truth = self.truth.distances(on_face)
         coverage = float(np.mean(to_model <= d)) if len(samples) else 0.0
         precision = float(np.mean(to_truth <= d)) if len(on_face) else 0.0
         return {"points_on_face": int(len(on_face)), "coverage": coverage, "precision": precision,

@@ -62,30 +62,31 @@ def sample_truth(mesh: object, spacing_m: float = 0.05, max_samples: int = 2_000
     return TruthSamples(np.asarray(points, float), np.asarray(tri), spacing_m)
 
 
-def distances_to_mesh(mesh: object, truth: TruthSamples, points: np.ndarray, k: int = 8,
-                      chunk: int = 50_000) -> np.ndarray:
+def distances_to_mesh(mesh: object, points: np.ndarray, tree: Any = None, k: int = 16,
+                      chunk: int = 20_000) -> np.ndarray:
     """Unsigned point-to-surface distance [N] (m) of `points` [N, 3] to a trimesh mesh.
 
-    Candidate triangles are those of the `k` truth samples nearest each point; the exact
-    point-to-triangle distance is taken over them. If the true nearest triangle is missed
-    the answer is still at most the distance to the nearest sample, so the error is below
-    the sample spacing (and zero when the samples are dense against the triangles)."""
+    Candidate triangles are the `k` whose centroids are nearest each point (`tree`: a k-d
+    tree over the triangle centroids, built if not given); the exact point-to-triangle
+    distance is taken over them. For a mesh of similar-sized triangles the nearest
+    triangle is among them unless more than `k` centroids are closer than its own."""
     import trimesh
+    from scipy.spatial import cKDTree
 
     points = np.asarray(points, float).reshape(-1, 3)
     if len(points) == 0:
         return np.zeros(0)
-    k = min(k, len(truth.points))
-    tree = truth.tree()
     triangles = np.asarray(mesh.triangles)  # type: ignore[attr-defined]
+    tree = cKDTree(triangles.mean(axis=1)) if tree is None else tree
+    k = min(k, len(triangles))
     out = np.empty(len(points))
     for start in range(0, len(points), chunk):
         block = points[start:start + chunk]
         _, idx = tree.query(block, k=k, workers=1)
-        cand = truth.triangle[np.asarray(idx).reshape(len(block), k)]
-        closest = trimesh.triangles.closest_point(triangles[cand.ravel()], np.repeat(block, k, axis=0))
-        d = np.linalg.norm(closest - np.repeat(block, k, axis=0), axis=1).reshape(len(block), k)
-        out[start:start + chunk] = d.min(axis=1)
+        cand = np.asarray(idx).reshape(len(block), k)
+        repeated = np.repeat(block, k, axis=0)
+        closest = trimesh.triangles.closest_point(triangles[cand.ravel()], repeated)
+        out[start:start + chunk] = np.linalg.norm(closest - repeated, axis=1).reshape(len(block), k).min(axis=1)
     return out
 
 
