@@ -3,8 +3,9 @@
 The images are rendered once by the simulated rover: N views drawn (seed 0) from the
 (division, position, face) nodes where a face is visible and lit, at the given pixel
 count. Each image count is then reconstructed (SfM route, exhaustive matching, 2 threads)
-`repeat` times and the median wall-clock time reported with the images registered and the
-points made.
+`repeat` times and the median wall-clock and CPU times (all threads of the process)
+reported with the images registered and the points made. With `--workdir`, a rendering
+of the same views left there by an earlier run is reused.
 """
 
 from __future__ import annotations
@@ -53,25 +54,46 @@ def _bench(site: str, counts: list[int], pixels: str, repeat: int, work: Path, m
     plan = Plan(())
     views = bench_views(world, max(counts))
     t0 = time.perf_counter()
-    names = render_random_views(world, inst, plan, score_plan(inst, plan), 0, parse_pixels(pixels), views,
-                                work / "run", None)
+    names = _rendered(work / "run", views, pixels)
+    if names is None:
+        names = render_random_views(world, inst, plan, score_plan(inst, plan), 0, parse_pixels(pixels), views,
+                                    work / "run", None)
     render_s = time.perf_counter() - t0
     rows = []
     for n in counts:
-        runs = [reconstruct_run(work / "run", work / f"model{n}", images=names[:n], max_features=max_features)
-                for _ in range(repeat)]
+        runs, cpu = [], []
+        for _ in range(repeat):
+            c0 = time.process_time()  # all threads of this process: independent of other load
+            runs.append(reconstruct_run(work / "run", work / f"model{n}", images=names[:n], max_features=max_features))
+            cpu.append(time.process_time() - c0)
         rows.append({"images": n, "median_s": statistics.median(r["seconds"] for r in runs),
-                     "seconds": [r["seconds"] for r in runs], "registered": runs[-1]["registered_images"],
-                     "points": runs[-1]["points"]})
+                     "seconds": [r["seconds"] for r in runs], "median_cpu_s": statistics.median(cpu),
+                     "registered": runs[-1]["registered_images"], "points": runs[-1]["points"]})
     return {"site": site, "pixels": pixels, "max_features": max_features, "threads": 2, "repeat": repeat,
             "render_s": render_s, "rows": rows}
+
+
+def _rendered(run_dir: Path, views: list[tuple[int, int, int]], pixels: str) -> list[str] | None:
+    """The image names of an earlier rendering of the same views in `run_dir` (a kept
+    `--workdir`), or None."""
+    import json
+
+    from pvt_app.recon.runfile import load_run
+
+    if not (run_dir / "run.json").is_file():
+        return None
+    run = load_run(run_dir)
+    meta = json.loads((run_dir / "run.json").read_text())
+    same = [(c.face, c.stop) for c in run.captures] == [(f, k) for k, (f, _, _) in enumerate(views)]
+    size = f"{meta['camera']['width']}x{meta['camera']['height']}"
+    return [c.image for c in run.captures] if same and size == pixels else None
 
 
 def bench_recon_text(result: dict[str, Any]) -> str:
     lines = [f"site {result['site']}  {result['pixels']}  ≤{result['max_features']} SIFT features  "
              f"{result['threads']} threads  repeat {result['repeat']}  (rendering took {result['render_s']:.0f} s)",
-             f"{'images':>6} {'median s':>9} {'s/image':>8} {'registered':>10} {'points':>7}"]
+             f"{'images':>6} {'median s':>9} {'CPU s':>7} {'s/image':>8} {'registered':>10} {'points':>7}"]
     for r in result["rows"]:
-        lines.append(f"{r['images']:>6} {r['median_s']:>9.1f} {r['median_s'] / r['images']:>8.2f} "
-                     f"{r['registered']:>10} {r['points']:>7}")
+        lines.append(f"{r['images']:>6} {r['median_s']:>9.1f} {r['median_cpu_s']:>7.1f} "
+                     f"{r['median_s'] / r['images']:>8.2f} {r['registered']:>10} {r['points']:>7}")
     return "\n".join(lines)
