@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import re
 import shutil
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -52,12 +53,17 @@ class SimRover:
     description = "Simulated rover: ray-traced pictures of a rough, textured truth terrain (embree)."
     options = (
         Option("truth", str, "", "a truth mesh file (site metres) instead of the generated terrain"),
-        Option("workers", int, 2, "render processes (1 = in this process)", minimum=1, maximum=64),
+        Option("workers", int, 2, "render workers (1 = serial)", minimum=1, maximum=64),
+        Option("backend", str, "thread", "how workers run: threads sharing one scene, or processes",
+               choices=("thread", "process")),
         Option("fault", str, "", "inject a fault: drive@K (the drive to stop K fails) or image@K "
                "(the first picture at stop K is lost)"),
+        Option("detail", float, 1.0, "truth mesh resolution relative to the default (edge = feature size / 150 / detail)",
+               minimum=0.01, maximum=10.0),
         Option("boulders", int, -1, "boulders on the truth terrain (-1: the default for the feature)", minimum=-1),
         Option("ambient", float, 0.04, "ambient light, fraction of full scale", minimum=0.0, maximum=1.0),
         Option("noise_dn", float, 1.5, "sensor noise σ in 8-bit counts", minimum=0.0),
+        Option("smooth", bool, False, "smooth shading (interpolated vertex normals) instead of flat"),
     )
 
     def open(self, mission: RoverMission) -> SimDriver:
@@ -72,6 +78,9 @@ def mission_truth(mission: RoverMission) -> TruthTerrain:
     boulders = opts.get("boulders", -1)
     spec = TruthSpec.for_model(mission.world.model, mission.world.positions,
                                boulders=None if boulders is None or boulders < 0 else int(boulders))
+    detail = float(opts.get("detail", 1.0))
+    if detail != 1.0:
+        spec = replace(spec, edge_m=spec.edge_m / detail)
     return truth_terrain(mission.world.model, spec, mission.seed)
 
 
@@ -83,8 +92,10 @@ class SimDriver:
         self.fault_at = parse_fault(mission.options.get("fault"))
         self.truth = mission_truth(mission)
         opts = mission.options
-        shading = Shading(ambient=float(opts.get("ambient", 0.04)), noise_dn=float(opts.get("noise_dn", 1.5)))
-        self.renderer = Renderer(self.truth, shading, workers=int(opts.get("workers", 2)))
+        shading = Shading(ambient=float(opts.get("ambient", 0.04)), noise_dn=float(opts.get("noise_dn", 1.5)),
+                          smooth_normals=bool(opts.get("smooth", False)))
+        self.renderer = Renderer(self.truth, shading, workers=int(opts.get("workers", 2)),
+                                 backend=str(opts.get("backend", "thread")))
         self.service_s = float(mission.instance.rover.service_s)
         self.v_eff = float(mission.instance.v_eff)
         self.clock = 0.0
@@ -98,6 +109,7 @@ class SimDriver:
     def _write_truth(self, run_dir: Path) -> None:
         from pvt_app.fileio import write_bytes_atomic
 
+        run_dir.mkdir(parents=True, exist_ok=True)
         source = Path(self.truth.source)
         if source.suffix.lower() == ".ply" and source.exists():
             shutil.copyfile(source, run_dir / "truth.ply.tmp")
@@ -112,7 +124,8 @@ class SimDriver:
             "truth_spec": None if spec is None else spec.__dict__,
             "truth_triangles": self.truth.n_triangles, "truth_stats": self.truth.stats,
             "sun_at": "exact capture time (the site's sun model)",
-            "render": {"workers": self.renderer.workers, **self.renderer.shading.__dict__},
+            "render": {"workers": self.renderer.workers, "backend": self.renderer.backend,
+                       **self.renderer.shading.__dict__},
         }
 
     # --- RoverDriver -------------------------------------------------------------------

@@ -46,7 +46,7 @@ def planned_stops(mission: RoverMission) -> list[PlannedStop]:
     for k, s in enumerate(score.stops):
         to = int(s.position)
         if not np.isfinite(s.leg_m):
-            raise InputError(getattr(mission.plan, "meta", {}).get("source"), f"stops[{k}]",
+            raise InputError(None, f"plan stops[{k}]",
                              f"position {to} is unreachable from position {here}")
         leg = Leg(k, here, to, float(s.leg_m), depart, float(s.arrival_s), vec3(world.positions[to]))
         views = tuple(
@@ -78,6 +78,21 @@ def execute(mission: RoverMission, driver: Any, writer: RunLogWriter,
     stops = planned_stops(mission)
     planned = sum(len(s.views) for s in stops)
     status = "complete"
+    try:
+        status = _run_stops(stops, driver, writer, site, progress)
+    except KeyboardInterrupt:
+        writer.finish("interrupted", planned_images=planned)
+        raise
+    except Exception as exc:
+        writer.finish("error", planned_images=planned, error=f"{type(exc).__name__}: {exc}")
+        raise
+    writer.finish(status, planned_images=planned)
+    return RunOutcome(status, writer.meta["images"], planned, tuple(writer.meta["faults"]), writer.dir)
+
+
+def _run_stops(stops: list[PlannedStop], driver: Any, writer: RunLogWriter, site: Any,
+               progress: Callable[[str], None] | None) -> str:
+    status = "complete"
     for ps in stops:
         try:
             arrival = driver.drive(ps.leg)
@@ -97,8 +112,7 @@ def execute(mission: RoverMission, driver: Any, writer: RunLogWriter,
             name = writer.capture(cap, utc_at(site, cap.t_s))
             if progress:
                 progress(f"stop {view.stop} face {view.face}: {name} at t = {cap.t_s:.0f} s")
-    writer.finish(status, planned_images=planned)
-    return RunOutcome(status, writer.meta["images"], planned, tuple(writer.meta["faults"]), writer.dir)
+    return status
 
 
 def parse_pixels(text: str | None, source: str = "--pixels") -> tuple[int, int] | None:
@@ -142,6 +156,7 @@ def simulate(plan_path: str | Path, site_name: str, out: str | Path, *, driver_n
     camera = site_camera(world.site, pixels)
     writer = RunLogWriter(out, overwrite=overwrite)
     mission = RoverMission(world, inst, plan, score, camera, seed, options, writer.dir)
+    planned_stops(mission)  # refuses unreachable legs before anything is written
     meta = {"site": str(Path(loaded.path).resolve()), "plan": str(Path(plan_path).resolve()),
             "instance_hash": inst.hash, "driver": driver_name, "seed": seed}
     driver = plugin.open(mission)
@@ -153,13 +168,32 @@ def simulate(plan_path: str | Path, site_name: str, out: str | Path, *, driver_n
 
 
 def _checked_options(plugin: Any, given: dict[str, Any]) -> dict[str, Any]:
+    """The driver's options with defaults filled in; types and bounds checked."""
     known = {o.name: o for o in getattr(plugin, "options", ())}
     out = {name: o.default for name, o in known.items()}
     for name, value in given.items():
-        if name not in known:
-            raise InputError(None, f"driver option {name!r}", f"unknown; {plugin.name} takes {', '.join(known) or 'none'}")
-        out[name] = value
+        option = known.get(name)
+        if option is None:
+            raise InputError(None, f"--option {name}", f"unknown option of driver {plugin.name!r}; it takes {', '.join(known) or 'none'}")
+        out[name] = _option_value(option, value)
     return out
+
+
+def _option_value(option: Any, value: Any) -> Any:
+    where = f"--option {option.name}"
+    try:
+        if option.type is bool and isinstance(value, str):
+            value = {"true": True, "false": False, "1": True, "0": False}[value.lower()]
+        typed = option.type(value)
+    except (ValueError, TypeError, KeyError):
+        raise InputError(None, where, f"expected a {option.type.__name__}, got {value!r}") from None
+    if option.minimum is not None and typed < option.minimum:
+        raise InputError(None, where, f"expected ≥ {option.minimum}, got {typed}")
+    if option.maximum is not None and typed > option.maximum:
+        raise InputError(None, where, f"expected ≤ {option.maximum}, got {typed}")
+    if option.choices and typed not in option.choices:
+        raise InputError(None, where, f"expected one of {', '.join(option.choices)}, got {typed!r}")
+    return typed
 
 
 def sun_unit(v: Any) -> np.ndarray:
