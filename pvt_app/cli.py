@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from pvt_app.errors import InputError, PlanError
+from pvt_app.recon.commands import ReconstructionError
 
 DEFAULT_SITE = "simple-pit"
 
@@ -569,6 +570,9 @@ def build_parser() -> argparse.ArgumentParser:
     from pvt_app.thresholds.cli import add_thresholds_arguments
 
     add_thresholds_arguments(sp)
+    from pvt_app.recon.commands import add_recon_commands
+
+    add_recon_commands(add, bsub)
     return p
 
 
@@ -585,6 +589,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except PlanError as exc:
         print(f"pvt: planner failed: {exc}", file=sys.stderr)
+        return 1
+    except ReconstructionError as exc:
+        print(f"pvt: reconstruction failed: {exc}", file=sys.stderr)
         return 1
     except BrokenPipeError:
         return 0
