@@ -266,6 +266,27 @@ def cmd_bench_optw(args: argparse.Namespace) -> int:
     return run(args)
 
 
+def cmd_tui(args: argparse.Namespace) -> int:
+    try:
+        from pvt_app.tui import make_app
+    except ImportError as exc:
+        raise InputError(None, "pvt tui", f"the terminal app needs textual ({exc}); pip install textual") from None
+    from pvt_app.site.loader import resolve_site
+
+    if args.site:
+        resolve_site(args.site)  # a wrong name is one line on stderr, before the screen opens
+    if args.run and not Path(args.run, "capture.jsonl").is_file():
+        raise InputError(args.run, "--run", "expected a simulated-rover run directory with capture.jsonl")
+    make_app(args.site, run_dir=args.run, session=args.session).run()
+    return 0
+
+
+def cmd_bench_tui(args: argparse.Namespace) -> int:
+    from pvt_app.tui.bench import cmd_bench_tui as run
+
+    return run(args)
+
+
 # ---------------------------------------------------------------------------------------
 
 
@@ -349,6 +370,18 @@ def build_parser() -> argparse.ArgumentParser:
     from pvt_app.bench.optw import add_bench_optw_arguments
 
     add_bench_optw_arguments(bo)
+
+    sp = add("tui", cmd_tui, "the terminal app: sites, world, planners, plan editing, rehearsal")
+    sp.add_argument("site", nargs="?", help="site file or built-in name (default: pick one in the app)")
+    sp.add_argument("--run", help="a simulated-rover run directory (capture.jsonl) for pictures in the rehearsal")
+    sp.add_argument("--session", help="a pvt-session/1 file to resume")
+    bt = bsub.add_parser("tui", help="key-to-update latency of the terminal app while a planner runs")
+    bt.set_defaults(func=cmd_bench_tui)
+    bt.add_argument("--site", default="pit-24")
+    bt.add_argument("--planner", default="tointrep")
+    bt.add_argument("--keys", type=int, default=60, help="key presses per mode")
+    bt.add_argument("--modes", default="process,thread", help="planner modes to measure side by side")
+    bt.add_argument("--json", action="store_true")
     return p
 
 
@@ -356,8 +389,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
-        parser.print_help()
-        return 0
+        if argv is None and sys.stdin.isatty() and sys.stdout.isatty():
+            args = parser.parse_args(["tui"])  # bare `pvt` at a terminal opens the app
+        else:
+            parser.print_help()
+            return 0
     try:
         return int(args.func(args))
     except InputError as exc:

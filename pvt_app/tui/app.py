@@ -1,0 +1,249 @@
+"""The pvt terminal app: a thin shell that owns the workspace, builds worlds in a worker,
+switches between the screens and saves sessions. Screens do the work of their region."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from functools import partial
+from pathlib import Path
+
+from textual import on, work
+from textual.app import App, SystemCommand
+from textual.binding import Binding
+from textual.screen import Screen
+
+from pvt_app.errors import InputError
+from pvt_app.plugins import PluginHost, default_host
+from pvt_app.session import Session, read_session_file, save_session, session_from_dict
+from pvt_app.settings import Settings, load_settings, save_settings
+from pvt_app.site.edit import SiteDraft
+from pvt_app.tui.dialogs import Prompt
+from pvt_app.tui.messages import WorldBuilt, WorldFailed
+from pvt_app.tui.screens.base import PvtScreen
+from pvt_app.tui.screens.edit import EditScreen
+from pvt_app.tui.screens.help import HelpScreen
+from pvt_app.tui.screens.plan import PlanScreen
+from pvt_app.tui.screens.rehearse import RehearsalScreen
+from pvt_app.tui.screens.site import SiteScreen
+from pvt_app.tui.screens.world import WorldScreen
+from pvt_app.tui.workspace import Workspace
+
+SCREENS = {"site": SiteScreen, "world": WorldScreen, "plan": PlanScreen, "edit": EditScreen,
+           "rehearse": RehearsalScreen}
+
+
+class PvtApp(App[None]):
+    CSS_PATH = "pvt.tcss"
+    TITLE = "pvt"
+    MODES = SCREENS  # type: ignore[assignment]
+    BINDINGS = [
+        Binding("1", "switch_mode('site')", "Site"),
+        Binding("2", "switch_mode('world')", "World"),
+        Binding("3", "switch_mode('plan')", "Plan"),
+        Binding("4", "switch_mode('edit')", "Edit"),
+        Binding("5", "switch_mode('rehearse')", "Rehearse"),
+        Binding("question_mark,f1", "help", "Help", key_display="?"),
+        Binding("ctrl+s", "save_session", "Save session"),
+        Binding("ctrl+o", "open_session", "Open session"),
+        Binding("v", "viewer", "3D view"),
+        Binding("x", "export", "Export plan"),
+        Binding("m", "report", "Report"),
+        Binding("q", "quit", "Quit"),
+    ]
+
+    def __init__(self, *, site: str | Path | None = None, host: PluginHost | None = None,
+                 run_dir: str | Path | None = None, session: str | Path | None = None,
+                 planner_mode: str = "process", settings_file: Path | None = None) -> None:
+        super().__init__()
+        self.host = host or default_host()
+        self.planner_mode = planner_mode
+        self.workspace = Workspace()
+        self.draft: SiteDraft | None = None
+        self.settings_file = settings_file
+        self.settings = self._read_settings()
+        self._initial_site, self._run_dir, self._session_path = site, run_dir, session
+        self._pending_session: tuple[dict, str] | None = None  # type: ignore[type-arg]
+
+    def _read_settings(self) -> Settings:
+        try:
+            return load_settings(self.settings_file)
+        except InputError as exc:
+            self._settings_problem = exc.message
+            return Settings()
+
+    def on_mount(self) -> None:
+        self.switch_mode("site")
+        if problem := getattr(self, "_settings_problem", None):
+            self.notify(f"settings not read: {problem}", severity="warning")
+        if self._run_dir:
+            try:
+                self.workspace.set_run_dir(self._run_dir)
+            except InputError as exc:
+                self.notify(exc.message, title="Run directory", severity="error")
+        if self._session_path:
+            self.open_session(str(self._session_path))
+        elif self._initial_site:
+            self.open_site(str(self._initial_site))
+
+    # -- sites and worlds ---------------------------------------------------------------
+    def open_site(self, name_or_path: str) -> None:
+        """Open a site for editing and build its world in a worker."""
+        from pvt_app.site.loader import resolve_site
+
+        try:
+            path = resolve_site(name_or_path)
+            self.draft = SiteDraft(path)
+        except InputError as exc:
+            self.notify(exc.message, title="Site not opened", severity="error")
+            return
+        self.sub_title = f"{path.name}: building the world…"
+        self._refresh_screen()
+        self.build_world(path)
+
+    @work(thread=True, exclusive=True, group="world")
+    def build_world(self, path: Path) -> None:
+        from pvt_app.site.loader import load_site
+        from pvt_app.world.build import build_world
+        from pvt_app.world.instance import world_instance
+
+        try:
+            loaded = load_site(path, self.host)
+            world = build_world(loaded)
+            self.post_message(WorldBuilt(loaded, world, world_instance(world)))
+        except InputError as exc:
+            self.post_message(WorldFailed(str(path), exc.message))
+        except Exception as exc:  # a failing plugin must leave the app usable
+            self.post_message(WorldFailed(str(path), f"{type(exc).__name__}: {exc}"))
+
+    @on(WorldBuilt)
+    def _world_built(self, event: WorldBuilt) -> None:
+        dropped = self.workspace.set_world(event.loaded, event.world, event.instance)
+        if dropped:
+            self.notify(f"the site changed: {dropped} plan(s) made for the old world were set aside", severity="warning")
+        self.sub_title = f"{event.loaded.site.name} ({event.loaded.path.name})"
+        self._remember(site=event.loaded.path)
+        if self._pending_session is not None:
+            self._restore_session(*self._pending_session)
+        self._refresh_screen()
+        if self.current_mode == "site" and self._pending_session is None:
+            self.switch_mode("world")
+        self._pending_session = None
+
+    @on(WorldFailed)
+    def _world_failed(self, event: WorldFailed) -> None:
+        self.sub_title = "no world"
+        self._pending_session = None
+        self.notify(event.message, title="World not built", severity="error", timeout=10)
+
+    def _refresh_screen(self) -> None:
+        screen = self.screen
+        if isinstance(screen, PvtScreen) and screen.is_mounted:
+            screen.refresh_view()
+
+    def _remember(self, site: Path | None = None, session: Path | None = None) -> None:
+        settings = self.settings
+        if site is not None:
+            settings = settings.with_recent_site(site)
+        if session is not None:
+            settings = settings.with_recent_session(session)
+        if settings != self.settings:
+            self.settings = settings
+            try:
+                save_settings(settings, self.settings_file)
+            except OSError as exc:
+                self.notify(f"settings not saved: {exc}", severity="warning")
+
+    # -- sessions -----------------------------------------------------------------------
+    def action_save_session(self) -> None:
+        if self.workspace.inst is None:
+            self.notify("Nothing to save: open a site first.", severity="warning")
+            return
+        default = f"{self.workspace.world.site.name}.pvt-session.json"  # type: ignore[union-attr]
+        self.push_screen(Prompt("Save the session as", default), self.save_session)
+
+    def save_session(self, path: str | None) -> None:
+        if not path or self.workspace.inst is None:
+            return
+        try:
+            saved = save_session(path, self.workspace.to_session(), self.workspace.inst)
+        except OSError as exc:
+            self.notify(str(exc), title="Session not saved", severity="error")
+            return
+        self._remember(session=saved)
+        self.notify(f"saved the session to {saved}")
+
+    def action_open_session(self) -> None:
+        recent = self.settings.recent_sessions[0] if self.settings.recent_sessions else ""
+        self.push_screen(Prompt("Open a session file", recent), lambda p: self.open_session(p) if p else None)
+
+    def open_session(self, path: str) -> None:
+        try:
+            data = read_session_file(path)
+        except InputError as exc:
+            self.notify(exc.message, title="Session not opened", severity="error", timeout=10)
+            return
+        self._pending_session = (data, path)
+        site = Session(data["site"]).site
+        if self.workspace.site_path is not None and Path(site).resolve() == self.workspace.site_path.resolve():
+            self._restore_session(data, path)
+            self._pending_session = None
+            self._refresh_screen()
+        else:
+            self.open_site(site)
+
+    def _restore_session(self, data: dict, path: str) -> None:  # type: ignore[type-arg]
+        assert self.workspace.inst is not None
+        try:
+            session = session_from_dict(data, self.workspace.inst, path)
+            if session.run_dir:
+                self.workspace.set_run_dir(session.run_dir)
+        except InputError as exc:
+            self.notify(exc.message, title="Session not restored", severity="error", timeout=10)
+            return
+        self.workspace.restore(session)
+        self._remember(session=Path(path))
+        self.notify(f"restored {len(session.plans)} plan(s) from {path}")
+        self.switch_mode("rehearse" if session.selected is not None else "plan")
+
+    # -- help, palette, features of other packages ----------------------------------------
+    def help_sections(self) -> dict[str, list[Binding]]:
+        sections = {"Everywhere": [b for b in self.BINDINGS if isinstance(b, Binding)]}
+        for name, screen in SCREENS.items():
+            sections[name.capitalize()] = [b for b in screen.BINDINGS if isinstance(b, Binding)]
+        return sections
+
+    def action_help(self) -> None:
+        if not isinstance(self.screen, HelpScreen):
+            self.push_screen(HelpScreen(self.help_sections()))
+
+    def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
+        yield from super().get_system_commands(screen)
+        seen = set()
+        for key, active in screen.active_bindings.items():
+            b = active.binding
+            if b.description and b.action not in seen and b.action != "command_palette":
+                seen.add(b.action)
+                yield SystemCommand(b.description, f"key: {b.key_display or key}",
+                                    partial(self.run_action, b.action, active.node))
+
+    def _missing(self, feature: str, module: str) -> None:
+        self.notify(f"{feature} is not installed in this build ({module} is missing).",
+                    title="Not installed", severity="warning")
+
+    def action_viewer(self) -> None:
+        try:
+            import pvt_app.viewer  # noqa: F401
+        except ImportError:
+            self._missing("The 3D viewer", "pvt_app.viewer")
+
+    def action_export(self) -> None:
+        try:
+            import pvt_app.export  # noqa: F401
+        except ImportError:
+            self._missing("Plan export", "pvt_app.export")
+
+    def action_report(self) -> None:
+        try:
+            import pvt_app.report  # noqa: F401
+        except ImportError:
+            self._missing("The Markdown report", "pvt_app.report")

@@ -1,0 +1,1 @@
+"""One screen per region of the work: site, world, plan, edit, rehearse; and help."""

@@ -1,0 +1,40 @@
+"""The sun's elevation and azimuth over the mission (textual-plotext)."""
+
+from __future__ import annotations
+
+import numpy as np
+from textual_plotext import PlotextPlot
+
+from pvt_app.world.build import World
+from pvt_app.world.summary import sun_az_el
+
+SAMPLES = 240
+
+
+def sun_track(world: World, samples: int = SAMPLES) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mission hours [N], sun azimuth and elevation [N] degrees, from the site's sun model."""
+    loaded, site = world.loaded, world.site
+    times = np.linspace(0.0, site.mission.duration, samples)
+    sun = np.asarray(loaded.sun_plugin.directions(loaded.sun_config, site, times), float)
+    sun /= np.linalg.norm(sun, axis=1, keepdims=True)
+    az, el = sun_az_el(sun)
+    return times / 3600.0, az, el
+
+
+class SunPlot(PlotextPlot):
+    def show(self, world: World | None) -> None:
+        plt = self.plt
+        plt.clear_data()
+        plt.clear_figure()
+        if world is None:
+            plt.title("no world yet")
+            self.refresh()
+            return
+        hours, az, el = sun_track(world)
+        plt.plot(hours.tolist(), el.tolist(), label="elevation (°, left)", color="orange")
+        plt.plot(hours.tolist(), az.tolist(), label="azimuth (°, right)", color="cyan", yside="right")
+        for t in range(1, world.n_divisions):
+            plt.vline(t * world.division_s / 3600.0, color="gray")
+        plt.title(f"sun over the mission — {world.n_divisions} divisions of {world.division_s / 3600:.1f} h")
+        plt.xlabel("mission time (h)")
+        self.refresh()
