@@ -93,11 +93,16 @@ def build_timeline(world, inst: Instance, plan: Plan, score: PlanScore) -> Timel
     events = _events(inst, plan, score)
     times = np.array([e.t_start_s for e in events])
     sun = world.loaded.sun_plugin.directions(world.loaded.sun_config, world.site, times)
-    sun = np.asarray(sun, float)
-    sun /= np.linalg.norm(sun, axis=1, keepdims=True)
+    az, el = sun_az_el(np.asarray(sun, float))
+    return Timeline(tuple(events), az, el, mission_start(world.site))
+
+
+def sun_az_el(sun: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Azimuth (clockwise from north) and elevation, degrees, of ENU directions [N, 3]."""
+    sun = sun / np.linalg.norm(sun, axis=1, keepdims=True)
     az = np.mod(np.degrees(np.arctan2(sun[:, 0], sun[:, 1])), 360.0)
     el = np.degrees(np.arcsin(np.clip(sun[:, 2], -1.0, 1.0)))
-    return Timeline(tuple(events), az, el, mission_start(world.site))
+    return az, el
 
 
 def mission_start(site) -> datetime | None:  # type: ignore[no-untyped-def]

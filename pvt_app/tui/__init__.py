@@ -13,11 +13,13 @@ from pvt_app.plugins import PluginHost
 
 def make_app(site: str | Path | None = None, *, plugins: tuple[Any, ...] = (), host: PluginHost | None = None,
              run_dir: str | Path | None = None, session: str | Path | None = None,
-             planner_mode: str | None = None, settings_file: Path | None = None):  # type: ignore[no-untyped-def]
+             planner_mode: str | None = None, settings_file: Path | None = None,
+             cancel_grace_s: float = 3.0):  # type: ignore[no-untyped-def]
     """The app, ready to `run()` or `run_test()`.
 
     `plugins` are extra plugin modules/objects (e.g. a test planner) registered after the
-    installed ones; `planner_mode` is 'process' (default on Linux: hard cancel) or 'thread'.
+    installed ones; `planner_mode` is 'process' (default on Linux: hard cancel) or 'thread';
+    a cancelled subprocess planner is stopped hard after `cancel_grace_s` seconds.
     """
     from pvt_app.planning.job import default_mode
     from pvt_app.tui.app import PvtApp
@@ -25,4 +27,5 @@ def make_app(site: str | Path | None = None, *, plugins: tuple[Any, ...] = (), h
     if host is None:
         host = PluginHost(extra=tuple(plugins)) if plugins else None
     return PvtApp(site=site, host=host, run_dir=run_dir, session=session,
-                  planner_mode=planner_mode or default_mode(), settings_file=settings_file)
+                  planner_mode=planner_mode or default_mode(), settings_file=settings_file,
+                  cancel_grace_s=cancel_grace_s)

@@ -53,8 +53,10 @@ class PvtApp(App[None]):
 
     def __init__(self, *, site: str | Path | None = None, host: PluginHost | None = None,
                  run_dir: str | Path | None = None, session: str | Path | None = None,
-                 planner_mode: str = "process", settings_file: Path | None = None) -> None:
+                 planner_mode: str = "process", settings_file: Path | None = None,
+                 cancel_grace_s: float = 3.0) -> None:
         super().__init__()
+        self.cancel_grace_s = cancel_grace_s
         self.host = host or default_host()
         self.planner_mode = planner_mode
         self.workspace = Workspace()

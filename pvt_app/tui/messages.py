@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from textual.message import Message
 
-from pvt_app.optwind.instance import Instance
-from pvt_app.site.loader import LoadedSite
-from pvt_app.world.build import World
+if TYPE_CHECKING:  # the world stack (trimesh, embree) loads in the worker, not at start-up
+    from pvt_app.optwind.instance import Instance
+    from pvt_app.site.loader import LoadedSite
+    from pvt_app.world.build import World
 
 
 @dataclass

@@ -6,14 +6,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import PlanScore, score_plan
 from pvt_app.rehearsal import Timeline, build_timeline, load_captures
 from pvt_app.session import SavedPlan, Session
-from pvt_app.site.loader import LoadedSite
-from pvt_app.world.build import World
+
+if TYPE_CHECKING:
+    from pvt_app.site.loader import LoadedSite
+    from pvt_app.world.build import World
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,7 @@ def keeps_locked(stops: tuple[Stop, ...], locked: tuple[Stop, ...]) -> bool:
 
 
 class EditScreen(PvtScreen):
+    AUTO_FOCUS = "#stops"
     BINDINGS = [
         Binding("a", "add", "Add stop"),
         Binding("e", "change", "Change stop"),

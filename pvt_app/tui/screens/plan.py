@@ -25,7 +25,9 @@ def spec_label(name: str, options: dict[str, object], defaults: dict[str, object
 
 
 class PlanScreen(PvtScreen):
+    AUTO_FOCUS = "#compare"
     BINDINGS = [
+        Binding("escape", "leave_inputs", "Leave field", show=False),
         Binding("r", "run", "Run planner"),
         Binding("c", "cancel", "Cancel run"),
         Binding("o", "sort", "Sort"),
@@ -42,10 +44,10 @@ class PlanScreen(PvtScreen):
                 yield Vertical(id="options-holder")
                 with Horizontal(classes="option-row"):
                     yield Label("seed", classes="option-name")
-                    yield Input("0", id="plan-seed", classes="option-input")
+                    yield Input("0", id="plan-seed", classes="option-input", compact=True)
                 with Horizontal(classes="option-row"):
                     yield Label("time limit (s)", classes="option-name")
-                    yield Input("30", id="plan-limit", classes="option-input")
+                    yield Input("30", id="plan-limit", classes="option-input", compact=True)
                 yield JobControl(id="plan-job")
             with Vertical(id="compare-pane"):
                 yield Label("Plans side by side (Enter selects, o sorts, click a header to sort)", classes="pane-title")
@@ -119,6 +121,9 @@ class PlanScreen(PvtScreen):
     def action_cancel(self) -> None:
         if not self.query_one(JobControl).cancel():
             self.notify("No planner is running.")
+
+    def action_leave_inputs(self) -> None:
+        self.query_one(CompareTable).focus()
 
     def action_sort(self, column: str | None = None) -> None:
         table = self.query_one(CompareTable)

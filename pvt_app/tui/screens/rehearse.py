@@ -34,6 +34,7 @@ def value_text(e: RehearsalEvent) -> str:
 
 
 class RehearsalScreen(PvtScreen):
+    AUTO_FOCUS = "#timeline"
     BINDINGS = [
         Binding("right,n", "step(1)", "Next", key_display="→/n"),
         Binding("left,b", "step(-1)", "Back", key_display="←/b"),
@@ -85,9 +86,8 @@ class RehearsalScreen(PvtScreen):
 
     @on(DataTable.RowHighlighted, "#timeline")
     def _highlighted(self, event: DataTable.RowHighlighted) -> None:
-        if event.cursor_row != self.ws.step:
-            self.ws.step = event.cursor_row
-            self.post_message(StepSelected(event.cursor_row))
+        self.ws.step = event.cursor_row
+        self.post_message(StepSelected(event.cursor_row))
         self.show_step(event.cursor_row)
 
     def show_step(self, k: int) -> None:
@@ -138,7 +138,9 @@ class RehearsalScreen(PvtScreen):
     def _go(self, k: int) -> None:
         tl = self.timeline
         if tl is not None and len(tl):
-            self.query_one("#timeline", DataTable).move_cursor(row=max(0, min(k, len(tl) - 1)))
+            # Set the step first: a screen resumed after a dialog redraws at ws.step.
+            self.ws.step = max(0, min(k, len(tl) - 1))
+            self.query_one("#timeline", DataTable).move_cursor(row=self.ws.step)
 
     def action_step(self, by: int) -> None:
         self._go(self.ws.step + by)

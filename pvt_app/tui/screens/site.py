@@ -25,6 +25,7 @@ def field_id(key: tuple[str, ...]) -> str:
 
 
 class SiteScreen(PvtScreen):
+    AUTO_FOCUS = "#site-list"
     BINDINGS = [
         Binding("w", "save", "Save & rebuild"),
         Binding("a", "save_as", "Save as…"),
@@ -72,7 +73,7 @@ class SiteScreen(PvtScreen):
         for f in FORM_FIELDS:
             rows.append(Vertical(
                 Horizontal(Label(f.label, classes="field-label"),
-                           Input(draft.text(f.key), id=field_id(f.key), classes="field-input"), classes="field-row"),
+                           Input(draft.text(f.key), id=field_id(f.key), classes="field-input", compact=True), classes="field-row"),
                 Static(f.help, classes="field-help"),
                 Static("", id=field_id(f.key) + "-error", classes="field-error"), classes="field"))
         return rows

@@ -70,7 +70,8 @@ class JobControl(Vertical):
                 self.post_message(self.PlanProgressed(value, text))
 
         mode = getattr(self.app, "planner_mode", "process")
-        outcome = run_job(job, mode=mode, progress=progress, cancelled=lambda: self._cancel)
+        grace = getattr(self.app, "cancel_grace_s", 3.0)
+        outcome = run_job(job, mode=mode, progress=progress, cancelled=lambda: self._cancel, grace_s=grace)
         self.post_message(self.PlanFinished(outcome, label, purpose, job))
 
     def _tick(self) -> None:

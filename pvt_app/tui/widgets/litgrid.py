@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from rich.text import Text
 from textual.widgets import Static
 
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.value import absolute_ratings
-from pvt_app.world.build import World
-from pvt_app.world.summary import sun_az_el
+from pvt_app.rehearsal import sun_az_el
+
+if TYPE_CHECKING:
+    from pvt_app.world.build import World
 
 LEGEND = (("██", "green", "lit, illumination within the thresholds"),
           ("▒▒", "yellow", "lit, illumination out of range"), ("··", "grey42", "unlit"))

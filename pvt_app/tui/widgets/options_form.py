@@ -45,8 +45,8 @@ class OptionsForm(Vertical):
         if o.type is bool:
             return Switch(bool(o.default), id=wid)
         if o.choices:
-            return Select([(c, c) for c in o.choices], value=o.default, allow_blank=False, id=wid)
-        return Input(str(o.default), id=wid, classes="option-input")
+            return Select([(c, c) for c in o.choices], value=o.default, allow_blank=False, id=wid, compact=True)
+        return Input(str(o.default), id=wid, classes="option-input", compact=True)
 
     def _raw(self, o: Option) -> Any:
         widget = self.query_one(f"#opt-{o.name}")

@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from textual_plotext import PlotextPlot
 
-from pvt_app.world.build import World
-from pvt_app.world.summary import sun_az_el
+from pvt_app.rehearsal import sun_az_el
+
+if TYPE_CHECKING:
+    from pvt_app.world.build import World
 
 SAMPLES = 240
 
@@ -15,9 +19,7 @@ def sun_track(world: World, samples: int = SAMPLES) -> tuple[np.ndarray, np.ndar
     """Mission hours [N], sun azimuth and elevation [N] degrees, from the site's sun model."""
     loaded, site = world.loaded, world.site
     times = np.linspace(0.0, site.mission.duration, samples)
-    sun = np.asarray(loaded.sun_plugin.directions(loaded.sun_config, site, times), float)
-    sun /= np.linalg.norm(sun, axis=1, keepdims=True)
-    az, el = sun_az_el(sun)
+    az, el = sun_az_el(np.asarray(loaded.sun_plugin.directions(loaded.sun_config, site, times), float))
     return times / 3600.0, az, el
 
 
