@@ -106,6 +106,7 @@ class StopDialog(ModalScreen[Stop | None]):
 class PlannerChoice(ModalScreen[tuple[str, float] | None]):
     """Pick the planner that completes a plan around its locked stops, and a time limit."""
 
+    AUTO_FOCUS = "#choice-limit"  # Enter in the input runs; Tab reaches the planner list
     BINDINGS = [Binding("escape", "dismiss(None)", "Cancel")]
 
     def __init__(self, names: list[str], default: str) -> None:

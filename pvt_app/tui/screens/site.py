@@ -50,8 +50,10 @@ class SiteScreen(PvtScreen):
 
     def _fill_list(self) -> None:
         options = [Option(f"{name}", id=str(path)) for name, path in sorted(builtin_sites().items())]
-        recent = [Option(f"recent: {p}", id=f"recent:{p}") for p in self.app.settings.recent_sites  # type: ignore[attr-defined]
-                  if Path(p).exists()]
+        builtin = {str(p.resolve()) for p in builtin_sites().values()}
+        recent = [Option(f"recent: {Path(p).name} ({Path(p).parent.name}/)", id=f"recent:{p}")
+                  for p in self.app.settings.recent_sites  # type: ignore[attr-defined]
+                  if Path(p).exists() and p not in builtin]
         box = self.query_one("#site-list", OptionList)
         box.clear_options()
         box.add_options(options + recent)
@@ -86,8 +88,9 @@ class SiteScreen(PvtScreen):
                 shown.add(f.key)
             for err in self.query(f"#{field_id(f.key)}-error"):
                 err.update(message)  # type: ignore[attr-defined]
+        where = "built-in site" if _is_builtin(draft.path) else str(draft.path.parent)
         self.query_one("#form-title", Static).update(
-            f"[b]{draft.path}[/b]" + ("   (changed, not saved)" if draft.dirty else ""))
+            f"[b]{draft.path.name}[/b] ({where})" + ("   (changed, not saved)" if draft.dirty else ""))
         others = [f"{'.'.join(k) or 'site'}: {m}" for k, m in draft.errors.items()
                   if not any(k[: len(s)] == s for s in shown)]
         if draft.errors:

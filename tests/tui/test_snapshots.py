@@ -1,0 +1,52 @@
+"""Each screen pinned as an SVG snapshot (pytest-textual-snapshot). Deterministic: a fixed
+terminal size, plans added with a fixed planning time, notifications cleared.
+
+Update after an intended change with `pytest tests/tui/test_snapshots.py --snapshot-update`.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from pvt_app.planning.run import run_planner
+from tests.tui.conftest import SIZE, wait_for, world_ready
+
+
+async def _with_plans(pilot, mode: str, select: int | None = 1) -> None:
+    app = pilot.app
+    await world_ready(pilot)
+    ws = app.workspace
+    for name in ("greedy", "tointrep"):
+        result = run_planner(name, ws.inst)
+        ws.add_plan(name, result.plan, seconds=0.5)  # fixed time: no clocks in the pinned view
+    ws.select(select)
+    await pilot.press({"site": "1", "world": "2", "plan": "3", "edit": "4", "rehearse": "5"}[mode])
+    await wait_for(pilot, lambda: app.current_mode == mode)
+    app.screen.refresh_view()
+    await pilot.pause()
+
+
+def _setup(mode: str, then: tuple[str, ...] = ()):
+    async def run_before(pilot) -> None:
+        await _with_plans(pilot, mode)
+        if then:
+            await pilot.press(*then)
+        pilot.app.clear_notifications()
+        await pilot.pause()
+
+    return run_before
+
+
+@pytest.mark.parametrize("name, mode, keys", [
+    ("site", "site", ()),
+    ("world_lit", "world", ()),
+    ("world_sun", "world", ("u",)),
+    ("world_faces", "world", ("f", "down")),
+    ("world_positions", "world", ("o",)),
+    ("plan", "plan", ()),
+    ("edit", "edit", ("down",)),
+    ("rehearse", "rehearse", ("right", "right", "right")),
+    ("help", "world", ("question_mark",)),
+])
+def test_screen(snap_compare, make, name, mode, keys):
+    assert snap_compare(make("simple-pit"), terminal_size=SIZE, run_before=_setup(mode, keys))
