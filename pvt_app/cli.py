@@ -378,7 +378,8 @@ def build_parser() -> argparse.ArgumentParser:
     bt = bsub.add_parser("tui", help="key-to-update latency of the terminal app while a planner runs")
     bt.set_defaults(func=cmd_bench_tui)
     bt.add_argument("--site", default="pit-24")
-    bt.add_argument("--planner", default="tointrep")
+    bt.add_argument("--planner", default="ils:objective=expected",
+                    help="a planner that runs until its time limit (NAME[:OPTION=VALUE]…)")
     bt.add_argument("--keys", type=int, default=60, help="key presses per mode")
     bt.add_argument("--modes", default="process,thread", help="planner modes to measure side by side")
     bt.add_argument("--json", action="store_true")

@@ -42,7 +42,6 @@ def _setup(mode: str, then: tuple[str, ...] = ()):
     ("world_lit", "world", ()),
     ("world_sun", "world", ("u",)),
     ("world_faces", "world", ("f", "down")),
-    ("world_positions", "world", ("o",)),
     ("plan", "plan", ()),
     ("edit", "edit", ("down",)),
     ("rehearse", "rehearse", ("right", "right", "right")),

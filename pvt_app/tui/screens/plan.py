@@ -17,6 +17,8 @@ from pvt_app.tui.widgets.compare_table import CompareTable
 from pvt_app.tui.widgets.job_control import JobControl
 from pvt_app.tui.widgets.options_form import OptionsForm
 
+NO_CHOICE = (Select.BLANK, getattr(Select, "NULL", Select.BLANK))
+
 
 def spec_label(name: str, options: dict[str, object], defaults: dict[str, object]) -> str:
     """`tointrep:failure_rate=True`: the options that differ from the defaults."""
@@ -39,7 +41,10 @@ class PlanScreen(PvtScreen):
         with Horizontal():
             with VerticalScroll(id="planner-pane"):
                 yield Label("Planner", classes="pane-title")
-                yield Select([], allow_blank=True, id="planner-select", prompt="choose a planner")
+                names = sorted(self.planners)
+                default = "tointrep" if "tointrep" in names else (names[0] if names else Select.BLANK)
+                yield Select([(n, n) for n in names], value=default, allow_blank=not names,
+                             id="planner-select", prompt="choose a planner")
                 yield Static("", id="planner-description", classes="muted")
                 yield Vertical(id="options-holder")
                 with Horizontal(classes="option-row"):
@@ -58,22 +63,25 @@ class PlanScreen(PvtScreen):
     def planners(self) -> dict[str, object]:
         return self.app.host.registry("planners")  # type: ignore[attr-defined,no-any-return]
 
-    def on_mount(self) -> None:
-        select = self.query_one("#planner-select", Select)
-        names = sorted(self.planners)
-        select.set_options([(n, n) for n in names])
-        if names:
-            select.value = "tointrep" if "tointrep" in names else names[0]
+    async def on_mount(self) -> None:
+        await self._show_planner(self.query_one("#planner-select", Select).value)
         self.refresh_view()
 
     @on(Select.Changed, "#planner-select")
     async def _planner_chosen(self, event: Select.Changed) -> None:
+        await self._show_planner(event.value)
+
+    async def _show_planner(self, value: object) -> None:
         holder = self.query_one("#options-holder", Vertical)
+        shown = holder.query(OptionsForm)
+        blank = any(value is b for b in NO_CHOICE)
+        if shown and not blank and shown.first().planner.name == str(value):
+            return
         await holder.remove_children()
-        if event.value is Select.BLANK:
+        if blank:
             self.query_one("#planner-description", Static).update("")
             return
-        planner = self.planners[str(event.value)]
+        planner = self.planners[str(value)]
         self.query_one("#planner-description", Static).update(planner.description)  # type: ignore[attr-defined]
         await holder.mount(OptionsForm(planner, id="options-form"))  # type: ignore[arg-type]
 
@@ -91,7 +99,7 @@ class PlanScreen(PvtScreen):
         if self.ws.inst is None:
             raise InputError(None, "site", "no world yet: open a site first (1)")
         value = self.query_one("#planner-select", Select).value
-        if value is Select.BLANK:
+        if any(value is b for b in NO_CHOICE):
             raise InputError(None, "planner", "choose a planner first")
         name = str(value)
         planner = self.planners[name]
