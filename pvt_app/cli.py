@@ -260,6 +260,86 @@ def cmd_export_pddl(args: argparse.Namespace) -> int:
     return run(args)
 
 
+def _site_world(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    """The site's world and instance, started where `--start` says (as `pvt plan --start`)."""
+    from pvt_app.planning.run import with_start
+
+    world, inst = _load_world(args.site)
+    return world, with_start(inst, args.start)
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from pvt_app.export import body_ellipsoid, format_for, write_plan
+    from pvt_app.optwind.plan import load_plan
+
+    fmt = format_for(args.output, args.format)
+    world, inst = _site_world(args)
+    if fmt in ("geojson", "kml"):
+        body_ellipsoid(world)  # a site on an unknown body fails before the plan is read
+    plan = load_plan(args.plan, inst)
+    for path in write_plan(plan, inst, world, args.output, fmt):
+        print(f"wrote {path}")
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from pvt_app.optwind.plan import load_plan
+    from pvt_app.report import write_report
+
+    world, inst = _site_world(args)
+    path = write_report(world, inst, load_plan(args.plan, inst), args.output)
+    print(f"wrote {path} (figures beside it)")
+    return 0
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    from pvt_app.viewer import MODES, SceneViewer
+
+    world, inst = _site_world(args)
+    plan = score = None
+    if args.plan:
+        from pvt_app.optwind.plan import load_plan
+        from pvt_app.optwind.value import score_plan
+
+        plan = load_plan(args.plan, inst)
+        score = score_plan(inst, plan)
+    _check_view_args(args, world, score, MODES)
+    with SceneViewer(world, inst) as viewer:
+        _draw_view(viewer, args, inst, plan, score)
+        if args.html:
+            print(f"wrote {viewer.save_html(args.html)}")
+            return 0
+        print(f"scene at {viewer.url} (127.0.0.1 only); press Enter to stop the viewer")
+        if not args.no_browser:
+            viewer.open_browser()
+        import contextlib
+
+        with contextlib.suppress(EOFError, KeyboardInterrupt):
+            input()
+    return 0
+
+
+def _check_view_args(args: argparse.Namespace, world, score, modes) -> None:  # type: ignore[no-untyped-def]
+    if args.mode not in modes:
+        raise InputError(None, "--mode", f"expected one of {', '.join(modes)}, got {args.mode!r}")
+    if args.mode == "value" and score is None:
+        raise InputError(None, "--mode", "'value' colours the value a plan earns: give a PLAN")
+    if not 0 <= args.division < world.n_divisions:
+        raise InputError(None, "--division", f"expected 0..{world.n_divisions - 1}, got {args.division}")
+    if args.step is not None and (score is None or not 0 <= args.step < len(score.stops)):
+        n = 0 if score is None else len(score.stops)
+        raise InputError(None, "--step", f"expected a stop index 0..{n - 1} of the plan, got {args.step}")
+
+
+def _draw_view(viewer, args: argparse.Namespace, inst, plan, score) -> None:  # type: ignore[no-untyped-def]
+    values = score.face_scores if score is not None else None
+    viewer.show_faces(args.mode, args.division, values if args.mode == "value" else None)
+    if plan is not None:
+        viewer.show_plan(plan, colour_faces=False)
+        if args.step is not None:
+            viewer.show_stop(plan, args.step)
+
+
 def cmd_bench_optw(args: argparse.Namespace) -> int:
     from pvt_app.bench.optw import cmd_bench_optw as run
 
@@ -383,6 +463,29 @@ def build_parser() -> argparse.ArgumentParser:
     bt.add_argument("--keys", type=int, default=60, help="key presses per mode")
     bt.add_argument("--modes", default="process,thread", help="planner modes to measure side by side")
     bt.add_argument("--json", action="store_true")
+    sp = add("export", cmd_export, "write a plan as json, csv (image events), geojson, kml or pddl")
+    sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
+    sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("--format", choices=("json", "csv", "geojson", "kml", "pddl"),
+                    help="default: from the output's suffix; pddl writes domain.pddl and problem.pddl into -o DIR")
+    sp.add_argument("-o", "--output", required=True, metavar="FILE")
+    sp.add_argument("--start", type=int, help="the start position the plan was made from (as pvt plan --start)")
+
+    sp = add("report", cmd_report, "write a Markdown report of a plan, with PNG figures")
+    sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
+    sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for report.md and its figures")
+    sp.add_argument("--start", type=int, help="the start position the plan was made from (as pvt plan --start)")
+
+    sp = add("view", cmd_view, "show the site (and a plan) in the 3D viewer in a web browser")
+    sp.add_argument("plan", nargs="?", help="plan JSON (pvt-plan/1) whose route to draw")
+    sp.add_argument("--site", default=DEFAULT_SITE, help=f"site file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("--mode", default="lit", help="face colours: lit, views or value (default lit)")
+    sp.add_argument("--division", type=int, default=0, help="division for lit/views colours (default 0)")
+    sp.add_argument("--step", type=int, help="show the rover at this stop of the plan (0-based)")
+    sp.add_argument("--html", metavar="FILE", help="write the scene as one standalone HTML file and exit")
+    sp.add_argument("--no-browser", action="store_true", help="print the URL, do not open a browser")
+    sp.add_argument("--start", type=int, help="the start position the plan was made from (as pvt plan --start)")
     return p
 
 

@@ -37,15 +37,15 @@ def _setup(mode: str, then: tuple[str, ...] = ()):
     return run_before
 
 
-@pytest.mark.parametrize("name, mode, keys", [
-    ("site", "site", ()),
-    ("world_lit", "world", ()),
-    ("world_sun", "world", ("u",)),
-    ("world_faces", "world", ("f", "down")),
-    ("plan", "plan", ()),
-    ("edit", "edit", ("down",)),
-    ("rehearse", "rehearse", ("right", "right", "right")),
-    ("help", "world", ("question_mark",)),
+@pytest.mark.parametrize("mode, keys", [
+    pytest.param("site", (), id="site"),
+    pytest.param("world", (), id="world_lit"),
+    pytest.param("world", ("u",), id="world_sun"),
+    pytest.param("world", ("f", "down"), id="world_faces"),
+    pytest.param("plan", (), id="plan"),
+    pytest.param("edit", ("down",), id="edit"),
+    pytest.param("rehearse", ("right", "right", "right"), id="rehearse"),
+    pytest.param("world", ("question_mark",), id="help"),
 ])
-def test_screen(snap_compare, make, name, mode, keys):
+def test_screen(snap_compare, make, mode, keys):
     assert snap_compare(make("simple-pit"), terminal_size=SIZE, run_before=_setup(mode, keys))
