@@ -18,7 +18,8 @@ from pvt_app.session import Session, read_session_file, save_session, session_fr
 from pvt_app.settings import Settings, load_settings, save_settings
 from pvt_app.site.edit import SiteDraft
 from pvt_app.tui.dialogs import Prompt
-from pvt_app.tui.messages import WorldBuilt, WorldFailed
+from pvt_app.tui.messages import StepSelected, WorldBuilt, WorldFailed
+from pvt_app.tui.outputs import ViewerLink, export_plan, slug, write_plan_report
 from pvt_app.tui.screens.base import PvtScreen
 from pvt_app.tui.screens.edit import EditScreen
 from pvt_app.tui.screens.help import HelpScreen
@@ -57,6 +58,7 @@ class PvtApp(App[None]):
                  cancel_grace_s: float = 3.0) -> None:
         super().__init__()
         self.cancel_grace_s = cancel_grace_s
+        self.viewer = ViewerLink()
         self.host = host or default_host()
         self.planner_mode = planner_mode
         self.workspace = Workspace()
@@ -228,24 +230,78 @@ class PvtApp(App[None]):
                 yield SystemCommand(b.description, f"key: {b.key_display or key}",
                                     partial(self.run_action, b.action, active.node))
 
-    def _missing(self, feature: str, module: str) -> None:
-        self.notify(f"{feature} is not installed in this build ({module} is missing).",
-                    title="Not installed", severity="warning")
-
+    # -- 3D viewer, export, report (pvt_app.viewer / export / report) -----------------
     def action_viewer(self) -> None:
+        self._open_viewer()
+
+    @work(thread=True, exclusive=True, group="viewer")
+    def _open_viewer(self) -> None:
         try:
-            import pvt_app.viewer  # noqa: F401
-        except ImportError:
-            self._missing("The 3D viewer", "pvt_app.viewer")
+            url = self.viewer.open(self.workspace)
+        except ImportError as exc:
+            self.call_from_thread(self.notify, f"The 3D viewer is not installed ({exc}).", severity="warning")
+        except InputError as exc:
+            self.call_from_thread(self.notify, exc.message, severity="warning")
+        except Exception as exc:  # the viewer server failing must not take the app down
+            self.call_from_thread(self.notify, f"{type(exc).__name__}: {exc}", title="3D viewer", severity="error")
+        else:
+            self.call_from_thread(self.notify, f"3D view at {url} (open it in a browser)", title="3D viewer",
+                                  timeout=15)
+
+    @on(StepSelected)
+    def _step_selected(self, event: StepSelected) -> None:
+        if self.viewer.viewer is not None:
+            tl = self.workspace.timeline()
+            if tl is not None and 0 <= event.step < len(tl):
+                self._viewer_step(tl.events[event.step].stop)
+
+    @work(thread=True, exclusive=True, group="viewer-step")
+    def _viewer_step(self, stop: int | None) -> None:
+        try:
+            self.viewer.show_stop(self.workspace, stop)
+        except Exception as exc:
+            self.call_from_thread(self.notify, f"{type(exc).__name__}: {exc}", title="3D viewer", severity="error")
 
     def action_export(self) -> None:
+        entry, world = self.workspace.current, self.workspace.world
+        if entry is None or world is None:
+            self.notify("Select a plan first (3, Enter on a row).", severity="warning")
+            return
+        default = f"{world.site.name}-{slug(entry.label)}.geojson"
+        self.push_screen(Prompt("Export the selected plan to (.json, .csv, .geojson, .kml; DIR.pddl)", default),
+                         lambda p: self._export(p) if p else None)
+
+    @work(thread=True, exclusive=True, group="output")
+    def _export(self, path: str) -> None:
         try:
-            import pvt_app.export  # noqa: F401
-        except ImportError:
-            self._missing("Plan export", "pvt_app.export")
+            written = export_plan(self.workspace, path)
+        except ImportError as exc:
+            self.call_from_thread(self.notify, f"Plan export is not installed ({exc}).", severity="warning")
+        except (InputError, OSError) as exc:
+            message = exc.message if isinstance(exc, InputError) else str(exc)
+            self.call_from_thread(self.notify, message, title="Not exported", severity="error")
+        else:
+            self.call_from_thread(self.notify, "wrote " + ", ".join(map(str, written)), title="Exported")
 
     def action_report(self) -> None:
+        entry, world = self.workspace.current, self.workspace.world
+        if entry is None or world is None:
+            self.notify("Select a plan first (3, Enter on a row).", severity="warning")
+            return
+        self.push_screen(Prompt("Write the Markdown report into the folder", f"report-{slug(entry.label)}"),
+                         lambda p: self._report(p) if p else None)
+
+    @work(thread=True, exclusive=True, group="output")
+    def _report(self, out_dir: str) -> None:
         try:
-            import pvt_app.report  # noqa: F401
-        except ImportError:
-            self._missing("The Markdown report", "pvt_app.report")
+            path = write_plan_report(self.workspace, out_dir)
+        except ImportError as exc:
+            self.call_from_thread(self.notify, f"The report is not installed ({exc}).", severity="warning")
+        except (InputError, OSError) as exc:
+            message = exc.message if isinstance(exc, InputError) else str(exc)
+            self.call_from_thread(self.notify, message, title="No report", severity="error")
+        else:
+            self.call_from_thread(self.notify, f"wrote {path}", title="Report")
+
+    def on_unmount(self) -> None:
+        self.viewer.close()
