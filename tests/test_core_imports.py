@@ -10,6 +10,7 @@ CORE = [
     "pvt_app.optwind.plan", "pvt_app.plugins", "pvt_app.hookspecs", "pvt_coarse_basic",
     "pvt_sun_analytic", "pvt_planner_greedy",
     "pvt_app.viewer",  # the viewer imports meshcat only inside the functions that draw
+    "pvt_app.rehearsal", "pvt_app.session", "pvt_app.settings", "pvt_app.site.edit", "pvt_app.planning.job",
 ]
 
 
