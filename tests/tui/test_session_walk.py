@@ -70,6 +70,8 @@ async def test_go_to_time_and_play(make):
         await pilot.press("5")
         await wait_for(pilot, lambda: app.current_mode == "rehearse")
         await pilot.pause()
+        titles = {c.title for c in app.get_system_commands(app.screen)}
+        assert {"Next", "Go to time", "Play/pause", "Save session", "Plan", "Help"} <= titles  # palette lists keys
         tl = app.workspace.timeline()
         target = tl.events[len(tl) // 2]
         await pilot.press("g")
