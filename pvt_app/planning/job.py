@@ -8,7 +8,9 @@ Core code: no Textual here, so the CLI and benchmarks can use it too.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
+import os
 import queue
 import sys
 import time
@@ -25,6 +27,7 @@ from pvt_app.plugins import PluginHost
 Status = Literal["done", "cancelled", "failed"]
 Progress = Callable[[float, str], None]
 PROGRESS_EVERY_S = 0.05
+CHILD_NICENESS = 5  # the planner process runs a little below the app's priority
 
 
 @dataclass(frozen=True)
@@ -87,6 +90,9 @@ def _in_thread(job: PlanJob, progress: Progress | None, cancelled: Callable[[], 
 
 
 def _child(job: PlanJob, out: Any, stop: Any) -> None:
+    # Yield the CPU to the caller (the app answering keys) when cores are scarce.
+    with contextlib.suppress(OSError):
+        os.nice(CHILD_NICENESS)
     last = [0.0]
 
     def progress(value: float, text: str) -> None:
