@@ -361,6 +361,22 @@ def cmd_tui(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_rehearse(args: argparse.Namespace) -> int:
+    from pvt_app.optwind.plan import load_plan
+    from pvt_app.optwind.value import score_plan
+    from pvt_app.rehearsal import build_timeline
+
+    world, inst = _site_world(args)
+    plan = load_plan(args.plan, inst)
+    tl = build_timeline(world, inst, plan, score_plan(inst, plan))
+    print("step  time (h)  utc                  sun az  sun el  event                                      value %")
+    for k, e in enumerate(tl.events):
+        utc = tl.utc(e.t_start_s)
+        print(f"{k:<5} {e.t_start_s / 3600:8.2f}  {f'{utc:%Y-%m-%d %H:%M:%S}' if utc else '-':<19}  "
+              f"{tl.sun_az_deg[k]:6.1f}  {tl.sun_el_deg[k]:6.1f}  {e.summary:<42} {e.cumulative_value_pct:6.2f}")
+    return 0
+
+
 def cmd_bench_tui(args: argparse.Namespace) -> int:
     from pvt_app.tui.bench import cmd_bench_tui as run
 
@@ -455,6 +471,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("site", nargs="?", help="site file or built-in name (default: pick one in the app)")
     sp.add_argument("--run", help="a simulated-rover run directory (capture.jsonl) for pictures in the rehearsal")
     sp.add_argument("--session", help="a pvt-session/1 file to resume")
+    sp = add("rehearse", cmd_rehearse, "a plan's day as a timeline: drives, images, what each earned, the sun")
+    sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
+    sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("--start", type=int, help="the start position the plan was made from (as pvt plan --start)")
     bt = bsub.add_parser("tui", help="key-to-update latency of the terminal app while a planner runs")
     bt.set_defaults(func=cmd_bench_tui)
     bt.add_argument("--site", default="pit-24")
