@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import pytest
-
 from pvt_app.tui.widgets.job_control import JobControl
 from tests.tui.conftest import SIZE, run_planner_in_app, status_text, wait_for, world_ready
 
@@ -12,9 +10,9 @@ def notices(app) -> list[str]:
     return [str(n.message) for n in app._notifications]
 
 
-@pytest.mark.parametrize("mode", ["process", "thread"])
-async def test_a_raising_planner_is_reported_and_the_app_goes_on(make, mode):
-    app = make("simple-pit", planner_mode=mode)
+async def test_a_raising_planner_is_reported_and_the_app_goes_on(make):
+    # Thread mode fails the same way (tests/planning/test_job.py); the app's part is the same.
+    app = make("simple-pit", planner_mode="process")
     async with app.run_test(size=SIZE) as pilot:
         await world_ready(pilot)
         await run_planner_in_app(pilot, "exploding")
