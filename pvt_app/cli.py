@@ -408,7 +408,40 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def cmd_thresholds(args: argparse.Namespace) -> int:
-    from pvt_app.thresholds.cli import cmd_thresholds as run
+    pass
+def cmd_tui(args: argparse.Namespace) -> int:
+    try:
+        from pvt_app.tui import make_app
+    except ImportError as exc:
+        raise InputError(None, "pvt tui", f"the terminal app needs textual ({exc}); pip install textual") from None
+    from pvt_app.site.loader import resolve_site
+
+    if args.site:
+        resolve_site(args.site)  # a wrong name is one line on stderr, before the screen opens
+    if args.run and not Path(args.run, "capture.jsonl").is_file():
+        raise InputError(args.run, "--run", "expected a simulated-rover run directory with capture.jsonl")
+    make_app(args.site, run_dir=args.run, session=args.session).run()
+    return 0
+
+
+def cmd_rehearse(args: argparse.Namespace) -> int:
+    from pvt_app.optwind.plan import load_plan
+    from pvt_app.optwind.value import score_plan
+    from pvt_app.rehearsal import build_timeline
+
+    world, inst = _site_world(args)
+    plan = load_plan(args.plan, inst)
+    tl = build_timeline(world, inst, plan, score_plan(inst, plan))
+    print("step  time (h)  utc                  sun az  sun el  event                                      value %")
+    for k, e in enumerate(tl.events):
+        utc = tl.utc(e.t_start_s)
+        print(f"{k:<5} {e.t_start_s / 3600:8.2f}  {f'{utc:%Y-%m-%d %H:%M:%S}' if utc else '-':<19}  "
+              f"{tl.sun_az_deg[k]:6.1f}  {tl.sun_el_deg[k]:6.1f}  {e.summary:<42} {e.cumulative_value_pct:6.2f}")
+    return 0
+
+
+def cmd_bench_tui(args: argparse.Namespace) -> int:
+    from pvt_app.tui.bench import cmd_bench_tui as run
 
     return run(args)
 
@@ -497,6 +530,22 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_bench_optw_arguments(bo)
 
+    sp = add("tui", cmd_tui, "the terminal app: sites, world, planners, plan editing, rehearsal")
+    sp.add_argument("site", nargs="?", help="site file or built-in name (default: pick one in the app)")
+    sp.add_argument("--run", help="a simulated-rover run directory (capture.jsonl) for pictures in the rehearsal")
+    sp.add_argument("--session", help="a pvt-session/1 file to resume")
+    sp = add("rehearse", cmd_rehearse, "a plan's day as a timeline: drives, images, what each earned, the sun")
+    sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
+    sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("--start", type=int, help="the start position the plan was made from (as pvt plan --start)")
+    bt = bsub.add_parser("tui", help="key-to-update latency of the terminal app while a planner runs")
+    bt.set_defaults(func=cmd_bench_tui)
+    bt.add_argument("--site", default="pit-24")
+    bt.add_argument("--planner", default="ils:objective=expected",
+                    help="a planner that runs until its time limit (NAME[:OPTION=VALUE]…)")
+    bt.add_argument("--keys", type=int, default=60, help="key presses per mode")
+    bt.add_argument("--modes", default="process,thread", help="planner modes to measure side by side")
+    bt.add_argument("--json", action="store_true")
     sp = add("export", cmd_export, "write a plan as json, csv (image events), geojson, kml or pddl")
     sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
     sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")
@@ -580,8 +629,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
-        parser.print_help()
-        return 0
+        if argv is None and sys.stdin.isatty() and sys.stdout.isatty():
+            args = parser.parse_args(["tui"])  # bare `pvt` at a terminal opens the app
+        else:
+            parser.print_help()
+            return 0
     try:
         return int(args.func(args))
     except InputError as exc:
