@@ -9,12 +9,23 @@ smaller distance is kept.
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 import numpy as np
 
 from pvt_app.thresholds.cameras import CameraSpec
 
 DEFAULT_P_RATIO = 3.0
+
+
+class Optics(Protocol):
+    """What eq. 4.2 needs of a camera: a `CameraSpec`, or a site file's `camera`."""
+
+    @property
+    def fov_deg(self) -> tuple[float, float]: ...
+
+    @property
+    def pixels(self) -> tuple[int, int]: ...
 
 
 def _check(r_3d_m: float, p_ratio: float) -> None:
@@ -34,7 +45,7 @@ def max_distance_straight_m(camera: CameraSpec, r_3d_m: float, p_ratio: float = 
                for fov, px in zip(camera.fov_deg, camera.pixels))
 
 
-def max_distance_m(camera: CameraSpec, r_3d_m: float, view_angle_deg: float | np.ndarray,
+def max_distance_m(camera: Optics, r_3d_m: float, view_angle_deg: float | np.ndarray,
                    p_ratio: float = DEFAULT_P_RATIO) -> np.ndarray:
     """Eq. 4.2: the farthest distance (m) from the face centre at view angle α (deg) at which
     the largest pixel — at the far edge of the field of view — still gets `r_3d_m`.

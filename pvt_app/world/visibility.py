@@ -13,6 +13,7 @@ import numpy as np
 from pvt_app.geometry.faces import UP, FaceSet
 from pvt_app.geometry.rays import RayCaster
 from pvt_app.site.schema import Camera
+from pvt_app.thresholds.resolution import max_distance_m
 
 
 def max_view_distance(camera: Camera, view_angle_deg: np.ndarray) -> np.ndarray:
@@ -21,16 +22,7 @@ def max_view_distance(camera: Camera, view_angle_deg: np.ndarray) -> np.ndarray:
     target; 0 where the view is so oblique the image edge leaves the face plane."""
     if camera.target_resolution_m is None:
         return np.full(np.shape(view_angle_deg), np.inf)
-    r = camera.target_resolution_m / camera.p_ratio
-    alpha = np.radians(view_angle_deg)
-    out = np.full(np.shape(view_angle_deg), np.inf)
-    for fov_deg, pixels in zip(camera.fov_deg, camera.pixels):
-        half = np.radians(fov_deg) / 2
-        a = np.arctan((1 - 2 / pixels) * np.tan(half))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            d = r * np.cos(alpha + half) * np.cos(alpha + a) / (np.cos(alpha) * np.sin(half - a))
-        out = np.minimum(out, np.where(alpha + half < np.pi / 2, d, 0.0))
-    return out
+    return max_distance_m(camera, camera.target_resolution_m, view_angle_deg, camera.p_ratio)
 
 
 def corners_in_view(cams: np.ndarray, faces: FaceSet, fov_deg: tuple[float, float]) -> np.ndarray:
