@@ -408,7 +408,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def cmd_thresholds(args: argparse.Namespace) -> int:
-    pass
+    from pvt_app.thresholds.cli import cmd_thresholds as run
+
+    return run(args)
+
+
 def cmd_tui(args: argparse.Namespace) -> int:
     try:
         from pvt_app.tui import make_app
