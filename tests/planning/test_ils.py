@@ -238,3 +238,13 @@ def test_optw_run_is_reproducible():
     inst = _read_optw(OPTW / "solomon" / "r201.txt")
     runs = [run_planner("ils:iterations=25", inst, seed=9).plan.stops for _ in range(2)]
     assert runs[0] == runs[1]
+
+
+def test_ils_beats_tointrep_where_routing_limits_the_value():
+    """pit-24-tight (120 m in the whole mission): TO-INTReP converges on a plan worth 6 J
+    from position 0; ils, on a fixed iteration budget (deterministic), finds more."""
+    inst = world_instance(build_world(load_site("pit-24-tight")))
+    tointrep = run_planner("tointrep", inst, start=0).score
+    ils = run_planner("ils:iterations=100", inst, start=0, seed=0).score
+    assert tointrep.feasible and ils.feasible, (tointrep.violation, ils.violation)
+    assert ils.J > tointrep.J
