@@ -6,9 +6,12 @@
 # The rock is the SYNTHETIC sites/mesh-rock.ply scaled by 0.43 to about 0.30 m × 0.26 m
 # across and 0.19 m tall (the thesis's lava rock is a lab sample; its LIDAR model is not
 # reproduced). Camera positions: six arm stations around the rock, 0.6 m from its centre
-# (where the rover parks and reaches out), each with the arm low (camera 0.25 m above the
-# ground) and raised (0.6 m) — two listed positions at the same ground point whose
-# `camera_heights_m` differ; moving between them is 0 m of driving.
+# (where the rover parks and reaches out), each with the arm low (camera 0.30 m above the
+# ground) and raised (0.45 m) — two listed positions at the same ground point whose
+# `camera_heights_m` differ; moving between them is 0 m of driving. The two heights see the
+# rock about 12° apart, inside Table 7.1's 5–15° relative view window, so a station can
+# make a stereo pair; the stations are 60° apart, too far for one. (0.25 m and 0.6 m were
+# 26° apart: no face could get a valid pair, and `pvt world` said achievable 15.5 of 31.)
 # Window: 10:00–14:00 local true solar time on 2027-03-01 near Gale (4.59° S, 137.44° E),
 # the middle of the sol when rovers do arm work (power and warm actuators) and the sun is
 # high enough (> 45°) to light the rock's sides at the Table 7.1 illumination angles
@@ -30,7 +33,7 @@ positions:
   mode: list
   points: [[0.0, 0.6], [0.0, 0.6], [-0.52, 0.3], [-0.52, 0.3], [-0.52, -0.3], [-0.52, -0.3],
            [0.0, -0.6], [0.0, -0.6], [0.52, -0.3], [0.52, -0.3], [0.52, 0.3], [0.52, 0.3]]
-  camera_heights_m: [0.25, 0.6, 0.25, 0.6, 0.25, 0.6, 0.25, 0.6, 0.25, 0.6, 0.25, 0.6]
+  camera_heights_m: [0.3, 0.45, 0.3, 0.45, 0.3, 0.45, 0.3, 0.45, 0.3, 0.45, 0.3, 0.45]
 rover:
   speed_mps: 0.02           # slow, careful repositioning next to a target
   min_approach_m: 0.3

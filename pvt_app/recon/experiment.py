@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from pvt_app.errors import PlanError
 from pvt_app.recon.faces import assign_to_faces, default_band_m
 from pvt_app.recon.metrics import distances_to_points, f_score
 from pvt_app.recon.plyio import read_points_ply
@@ -176,6 +177,10 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
     plan_path = work / "plan.json"
     write_json_atomic(plan_path, plan_to_dict(result.plan, result.instance))
     size = parse_pixels(pixels)
+    if not planned_pairs(result.score):
+        raise PlanError(f"{site}: the {result.label} plan (value {result.score.value_pct:.1f} %) images no face "
+                        "as a valid stereo pair, so there is nothing to compare; check the site's relative view "
+                        "limits against its positions (`pvt world` reports the achievable value)")
     say(f"planned with {result.label}: value {result.score.value_pct:.1f} %; simulating")
     simulate(plan_path, site, work / "planned", seed=seed, pixels=size, overwrite=True)
     run = load_run(work / "planned")

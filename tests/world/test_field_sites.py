@@ -55,8 +55,19 @@ def test_kings_bowl_walls_are_lit_at_different_times_of_day(worlds):
 def test_mars_rock_raises_and_lowers_the_arm(worlds):
     world = world_of(worlds, "mars-rock")
     heights = world.cameras[:, 2] - world.positions[:, 2]
-    np.testing.assert_allclose(heights, [0.25, 0.6] * 6)
+    np.testing.assert_allclose(heights, [0.3, 0.45] * 6)
     np.testing.assert_allclose(world.dist[0, 1], 0.0, atol=1e-9)  # same ground point
     low, high = world.visible[0::2], world.visible[1::2]
     assert (low != high).any()  # the two arm heights see different faces
     assert world.n_divisions == 60 and 240 < world.division_s < 250
+
+
+def test_mars_rock_faces_can_get_stereo_pairs(worlds):
+    """§7.2 is about pairs: the arm heights must see faces within Table 7.1's 5–15° relative
+    view window, so more than half the achievable value comes from pairs (a face with only
+    single views earns half its cap)."""
+    from pvt_app.optwind.value import achievable_max, j_max
+    from pvt_app.world.instance import world_instance
+
+    inst = world_instance(world_of(worlds, "mars-rock"))
+    assert achievable_max(inst) > 0.75 * j_max(inst)
