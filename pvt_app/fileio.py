@@ -1,5 +1,6 @@
 """Files the user keeps are written atomically: a temporary file beside the target, then
-an atomic rename, so a crash never leaves half a file."""
+an atomic rename, so a crash never leaves half a file. JSON files are read back here too,
+with one error message for a missing or malformed file."""
 
 from __future__ import annotations
 
@@ -8,6 +9,8 @@ import os
 import tempfile
 from pathlib import Path
 from typing import Any
+
+from pvt_app.errors import InputError
 
 
 def _read_umask() -> int:
@@ -52,3 +55,14 @@ def write_text_atomic(path: str | Path, text: str) -> Path:
 
 def write_json_atomic(path: str | Path, data: Any) -> Path:
     return write_text_atomic(path, json.dumps(data, indent=1) + "\n")
+
+
+def read_json(path: str | Path) -> Any:
+    """The parsed JSON of `path`; a missing file or bad JSON is an InputError naming it."""
+    path = Path(path)
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        raise InputError(path, None, "file not found") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(path, f"line {exc.lineno}", f"expected JSON ({exc.msg})") from None

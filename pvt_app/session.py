@@ -5,7 +5,6 @@ atomically. Plans are stored as `pvt-plan/1` documents and checked against the i
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -13,7 +12,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from pvt_app.errors import InputError, key_path
-from pvt_app.fileio import write_json_atomic
+from pvt_app.fileio import read_json, write_json_atomic
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, plan_from_dict, plan_to_dict
 
@@ -80,12 +79,7 @@ def save_session(path: str | Path, session: Session, inst: Instance) -> Path:
 def read_session_file(path: str | Path) -> dict[str, Any]:
     """The raw document, checked against the session schema (plans not yet resolved)."""
     path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(path, None, "file not found") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(path, f"line {exc.lineno}", f"expected JSON ({exc.msg})") from None
+    data = read_json(path)
     try:
         _SessionFile.model_validate(data)
     except ValidationError as exc:

@@ -26,6 +26,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from pvt_app.errors import InputError, key_path
+from pvt_app.fileio import read_json
 from pvt_app.optwind.thresholds import ComponentThresholds, Thresholds, VectorThresholds
 
 FORMAT = "optwind/1"
@@ -272,12 +273,7 @@ def instance_from_dict(data: Any, source: str = "<memory>") -> Instance:
 
 def load_instance(path: str | Path) -> Instance:
     path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(path, None, "file not found") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(path, f"line {exc.lineno}", f"expected JSON ({exc.msg})") from None
+    data = read_json(path)
     return instance_from_dict(data, str(path))
 
 

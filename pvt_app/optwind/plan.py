@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -10,6 +9,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from pvt_app.errors import InputError, key_path
+from pvt_app.fileio import read_json
 from pvt_app.optwind.instance import Instance
 
 PLAN_FORMAT = "pvt-plan/1"
@@ -100,12 +100,7 @@ def _stop(s: _StopSpec, i: int, inst: Instance, source: str) -> Stop:
 
 def load_plan(path: str | Path, instance: Instance) -> Plan:
     path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(path, None, "file not found") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(path, f"line {exc.lineno}", f"expected JSON ({exc.msg})") from None
+    data = read_json(path)
     plan = plan_from_dict(data, instance, str(path))
     if plan.instance_hash is not None and plan.instance_hash != instance.hash:
         raise InputError(
