@@ -1,9 +1,11 @@
 """The pycolmap pipeline: a run directory in, a model directory out.
 
-Output (`out_dir`): `points.ply` (site metres), `sparse/` (COLMAP binary model, site
-frame), `database.db` (features and matches), `recon.json` (route, registered images,
-per-image position / orientation error against the rover record, alignment residual,
-seconds). Everything runs on the CPU with `num_threads` threads and a fixed seed.
+Output (`out_dir`): `points.ply` (the model in site metres: the dense cloud when the dense
+step ran and found points, else the sparse one), `sparse.ply` (the sparse points),
+`sparse/` (COLMAP binary model, site frame), `database.db` (features and matches),
+`recon.json` (route, registered images, per-image position / orientation error against the
+rover record, alignment residual, the dense pairs, seconds). Everything runs on the CPU
+with `num_threads` threads and a fixed seed.
 """
 
 from __future__ import annotations
@@ -21,20 +23,24 @@ from pvt_app.recon.align import Similarity, align_poses_robust, pose_errors
 from pvt_app.recon.plyio import write_points_ply
 from pvt_app.recon.runfile import Capture, Run, load_run
 
-DENSE_NOTE = ("dense PatchMatch stereo needs a CUDA build of COLMAP; the CPU pycolmap wheel has none, so this "
-              "model is the sparse (or known-pose triangulated) point cloud")
+PATCHMATCH_NOTE = ("COLMAP's dense PatchMatch stereo needs a CUDA build, which the CPU pycolmap wheel is not; "
+                   "the dense points here come from OpenCV semi-global matching of posed image pairs instead")
+SPARSE_NOTE = ("dense PatchMatch stereo needs a CUDA build of COLMAP; the CPU pycolmap wheel has none, and the "
+               "dense step was off, so this model is the sparse (or known-pose triangulated) point cloud")
 
 
 def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm",
                     images: list[str] | None = None, num_threads: int = 2, seed: int = 0,
                     max_image_size: int = -1, max_features: int = 4096, quiet: bool = True,
-                    also_known_poses: bool = False) -> dict[str, Any]:
+                    also_known_poses: bool = False, dense: bool = True, dense_stride: int = 1) -> dict[str, Any]:
     """Reconstruct the captures of a run (all, or those whose image names are in `images`);
     `route` is `sfm` (incremental mapping, then alignment to the rover poses) or
     `known-poses` (triangulation from the recorded poses). `max_features`: SIFT features
     per image; `max_image_size`: longest side images are scaled to (−1: as they are).
     `also_known_poses` (with `sfm`): also triangulate the same matches from the recorded
-    poses into `out_dir/known-poses/`. Returns the `recon.json` dict."""
+    poses into `out_dir/known-poses/`. `dense`: match posed image pairs densely on the CPU
+    (`pvt_recon_colmap.dense`; every `dense_stride`-th pixel each way). Returns the
+    `recon.json` dict."""
     import pycolmap
 
     if quiet:
@@ -42,6 +48,8 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
 
     if route not in ("sfm", "known-poses"):
         raise InputError("--route", None, f"expected sfm or known-poses, got {route!r}")
+    if dense_stride < 1:
+        raise InputError(None, "--dense-stride", f"expected a whole number of pixels >= 1, got {dense_stride}")
     started = time.perf_counter()
     run = load_run(run_dir)
     captures = _select(run, images)
@@ -56,7 +64,7 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
         model = _incremental(database, run, out, num_threads, seed)
     else:
         model = _triangulate_known(database, run, captures, out, num_threads, seed)
-    result = _finish(run, captures, model, out, route)
+    result = _finish(run, captures, model, out, route, dense, num_threads, dense_stride)
     result.update({"seconds": time.perf_counter() - started, "max_features": max_features,
                    "num_threads": num_threads, "seed": seed})
     if also_known_poses and route == "sfm":
@@ -64,7 +72,7 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
         (known / "sparse").mkdir(parents=True)
         begun = time.perf_counter()
         extra = _finish(run, captures, _triangulate_known(database, run, captures, known, num_threads, seed),
-                        known, "known-poses")
+                        known, "known-poses", dense, num_threads, dense_stride)
         extra["seconds"] = time.perf_counter() - begun
         write_json_atomic(known / "recon.json", extra)
         result["known_poses"] = {"points": extra["points"], "dir": "known-poses"}
@@ -182,19 +190,21 @@ def camera_poses(model: Any) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     return poses
 
 
-def _finish(run: Run, captures: list[Capture], model: Any, out: Path, route: str) -> dict[str, Any]:
+def _finish(run: Run, captures: list[Capture], model: Any, out: Path, route: str, dense: bool,
+            num_threads: int, dense_stride: int) -> dict[str, Any]:
     import pycolmap
 
     base: dict[str, Any] = {
         "format": "pvt-model/1", "run": str(run.root.resolve()), "site": run.site or None, "route": route,
         "reconstructor": "colmap", "pycolmap": pycolmap.__version__, "input_images": len(captures),
-        "dense": DENSE_NOTE,
+        "dense": PATCHMATCH_NOTE if dense else SPARSE_NOTE,
     }
     poses = camera_poses(model) if model is not None else {}
     if len(poses) < 2:
         write_points_ply(out / "points.ply", np.zeros((0, 3)))
-        return {**base, "status": "no model", "registered_images": len(poses), "points": 0, "images": [],
-                "alignment": None}
+        write_points_ply(out / "sparse.ply", np.zeros((0, 3)))
+        return {**base, "status": "no model", "registered_images": len(poses), "points": 0, "sparse_points": 0,
+                "images": [], "alignment": None, "dense_pairs": [], "dense_seconds": 0.0}
     by_name = {c.image: c for c in captures}
     names = sorted(poses)
     src_c = np.array([poses[n][0] for n in names])
@@ -207,15 +217,44 @@ def _finish(run: Run, captures: list[Capture], model: Any, out: Path, route: str
         sim, inliers = Similarity(1.0, np.eye(3), np.zeros(3)), np.ones(len(names), bool)
     model.transform(pycolmap.Sim3d(sim.scale, pycolmap.Rotation3d(sim.rotation), sim.translation))
     model.write(out / "sparse")
-    points = np.array([p.xyz for p in model.points3D.values()]).reshape(-1, 3)
+    sparse = np.array([p.xyz for p in model.points3D.values()]).reshape(-1, 3)
     colors = np.array([p.color for p in model.points3D.values()]).reshape(-1, 3)
-    write_points_ply(out / "points.ply", points, colors)
+    write_points_ply(out / "sparse.ply", sparse, colors)
+    begun = time.perf_counter()
+    points, pairs = _dense(run, model, num_threads, dense_stride) if dense else (np.zeros((0, 3)), [])
+    dense_s = time.perf_counter() - begun
+    if len(points):
+        write_points_ply(out / "points.ply", points)
+    else:
+        write_points_ply(out / "points.ply", sparse, colors)
+        points = sparse
     pos, ang = pose_errors(sim, src_c, src_r, tgt_c, tgt_r)
     return {
         **base, "status": "ok", "registered_images": len(names), "points": int(len(points)),
+        "sparse_points": int(len(sparse)), "dense_pairs": pairs, "dense_seconds": dense_s,
         "images": [{"image": n, "position_error_m": float(p), "orientation_error_deg": float(a), "inlier": bool(i)}
                    for n, p, a, i in zip(names, pos, ang, inliers)],
         "alignment": {"scale": sim.scale, "rotation": sim.rotation.tolist(), "translation": sim.translation.tolist(),
                       "residual_m": float(np.sqrt(np.mean(pos[inliers] ** 2))),
                       "residual_deg": float(np.sqrt(np.mean(ang[inliers] ** 2)))},
     }
+
+
+def _dense(run: Run, model: Any, num_threads: int, stride: int) -> tuple[np.ndarray, list[dict[str, Any]]]:
+    """Dense points of a posed model (site frame) and the record of each pair matched."""
+    from pvt_recon_colmap.dense import PosedImage, choose_pairs, densify
+
+    width, height, fx, fy, cx, cy = run.intrinsics()
+    K = np.array([[fx, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]])
+    poses = camera_poses(model)
+    name_of = {image.image_id: image.name for image in model.images.values() if image.name in poses}
+    shared: dict[tuple[str, str], list[np.ndarray]] = {}
+    for point in model.points3D.values():
+        seen = sorted({name_of[e.image_id] for e in point.track.elements if e.image_id in name_of})
+        for i, a in enumerate(seen):
+            for b in seen[i + 1:]:
+                shared.setdefault((a, b), []).append(np.asarray(point.xyz))
+    sparse_of = {pair: np.array(xyz) for pair, xyz in shared.items()}
+    pairs = choose_pairs(poses, sparse_of)
+    images = {name: PosedImage(run.root / name, c, r) for name, (c, r) in poses.items()}
+    return densify(images, K, pairs, sparse_of, num_threads, stride)

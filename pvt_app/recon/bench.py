@@ -2,9 +2,10 @@
 
 The images are rendered once by the simulated rover: N views drawn (seed 0) from the
 (division, position, face) nodes where a face is visible and lit, at the given pixel
-count. Each image count is then reconstructed (SfM route, exhaustive matching, 2 threads)
-`repeat` times and the median wall-clock and CPU times (all threads of the process)
-reported with the images registered and the points made. With `--workdir`, a rendering
+count. Each image count is then reconstructed (SfM route, exhaustive matching, 2 threads,
+then the dense step) `repeat` times and the median wall-clock and CPU times (all threads
+of the process) reported with the dense step's share, the images registered and the
+points made (dense, and sparse). With `--workdir`, a rendering
 of the same views left there by an earlier run is reused.
 """
 
@@ -68,7 +69,9 @@ def _bench(site: str, counts: list[int], pixels: str, repeat: int, work: Path, m
             cpu.append(time.process_time() - c0)
         rows.append({"images": n, "median_s": statistics.median(r["seconds"] for r in runs),
                      "seconds": [r["seconds"] for r in runs], "median_cpu_s": statistics.median(cpu),
-                     "registered": runs[-1]["registered_images"], "points": runs[-1]["points"]})
+                     "median_dense_s": statistics.median(r["dense_seconds"] for r in runs),
+                     "registered": runs[-1]["registered_images"], "points": runs[-1]["points"],
+                     "sparse_points": runs[-1]["sparse_points"]})
     return {"site": site, "pixels": pixels, "max_features": max_features, "threads": 2, "repeat": repeat,
             "render_s": render_s, "rows": rows}
 
@@ -92,8 +95,10 @@ def _rendered(run_dir: Path, views: list[tuple[int, int, int]], pixels: str) -> 
 def bench_recon_text(result: dict[str, Any]) -> str:
     lines = [f"site {result['site']}  {result['pixels']}  ≤{result['max_features']} SIFT features  "
              f"{result['threads']} threads  repeat {result['repeat']}  (rendering took {result['render_s']:.0f} s)",
-             f"{'images':>6} {'median s':>9} {'CPU s':>7} {'s/image':>8} {'registered':>10} {'points':>7}"]
+             f"{'images':>6} {'median s':>9} {'dense s':>8} {'CPU s':>7} {'s/image':>8} {'registered':>10} "
+             f"{'points':>8} {'sparse':>7}"]
     for r in result["rows"]:
-        lines.append(f"{r['images']:>6} {r['median_s']:>9.1f} {r['median_cpu_s']:>7.1f} "
-                     f"{r['median_s'] / r['images']:>8.2f} {r['registered']:>10} {r['points']:>7}")
+        lines.append(f"{r['images']:>6} {r['median_s']:>9.1f} {r['median_dense_s']:>8.1f} {r['median_cpu_s']:>7.1f} "
+                     f"{r['median_s'] / r['images']:>8.2f} {r['registered']:>10} {r['points']:>8} "
+                     f"{r['sparse_points']:>7}")
     return "\n".join(lines)

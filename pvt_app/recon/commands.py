@@ -60,8 +60,13 @@ def reconstruction_text(result: dict[str, Any], out_dir: str) -> str:
                      f"{worst['orientation_error_deg']:.2f}°")
     else:
         lines.append("no model: fewer than two images registered")
+    pairs = result.get("dense_pairs", [])
+    if pairs:
+        used = sum(1 for p in pairs if p["points"])
+        lines.append(f"dense: {used} of {len(pairs)} image pairs matched, {result['points']} points "
+                     f"(sparse {result['sparse_points']})")
     lines.append(f"note: {result['dense']}")
-    lines.append(f"wrote {out_dir}/points.ply, sparse/, recon.json")
+    lines.append(f"wrote {out_dir}/points.ply, sparse.ply, sparse/, recon.json")
     return "\n".join(lines)
 
 
@@ -69,7 +74,8 @@ def cmd_reconstruct(args: argparse.Namespace) -> int:
     out = args.output or str(Path(args.run) / "model")
     try:
         result = run_reconstructor(args.reconstructor, args.run, out, route=args.route,
-                                   num_threads=args.threads, seed=args.seed, max_features=args.max_features)
+                                   num_threads=args.threads, seed=args.seed, max_features=args.max_features,
+                                   dense=args.dense, dense_stride=args.dense_stride)
     except ReconstructionError as exc:
         print(f"pvt: reconstruction failed: {exc}", file=sys.stderr)
         return 1
@@ -146,6 +152,10 @@ def add_recon_commands(add: AddCommand, bench: argparse._SubParsersAction) -> No
     sp.add_argument("--max-features", type=int, default=4096, help="SIFT features per image (default 4096)")
     sp.add_argument("--threads", type=int, default=2, help="threads (default 2, for reproducibility)")
     sp.add_argument("--seed", type=int, default=0)
+    sp.add_argument("--no-dense", dest="dense", action="store_false",
+                    help="stop at the sparse model (no semi-global matching of image pairs)")
+    sp.add_argument("--dense-stride", type=int, default=1,
+                    help="keep every Nth dense pixel each way (default 1: all)")
     sp.add_argument("--json", action="store_true")
 
     sp = add("evaluate", cmd_evaluate, "score a model against the truth terrain (precision, recall, F, voxels, faces)")

@@ -78,15 +78,18 @@ class FaceScorer:
     def __init__(self, truth_path: Path, faces: Any, tau_m: float) -> None:
         from pvt_app.recon.evaluate import Truth
 
-        self.truth = Truth.load(truth_path, spacing_m=0.1)
         self.faces, self.tau = faces, tau_m
         self.band = default_band_m(faces)
-        self.truth_face = assign_to_faces(self.truth.samples.points, faces, self.band)
+        # The target surface sampled every τ, so that coverage at 2τ is measured finely
+        # enough on a 5 cm rock face as on a 50 m wall.
+        self.truth = Truth.load(truth_path, spacing_m=tau_m)
+        target, self.truth_face = self.truth.target(faces, self.band)
+        self.samples = target.points
 
     def score(self, points: np.ndarray, face: int) -> dict[str, Any]:
         d = 2 * self.tau
         on_face = points[assign_to_faces(points, self.faces, self.band) == face]
-        samples = self.truth.samples.points[self.truth_face == face]
+        samples = self.samples[self.truth_face == face]
         to_model = distances_to_points(samples, on_face)
         to_truth = self.truth.distances(on_face)
         coverage = float(np.mean(to_model <= d)) if len(samples) else 0.0
