@@ -15,8 +15,8 @@ from pvt_app.bench.optw import add_bench_optw_arguments, bench_optw, bench_optw_
 from pvt_app.bench.optw_files import locate_optw, read_bks, read_op, read_optw
 from pvt_app.bench.peers import integer_data, run_peer
 from pvt_app.errors import InputError
-from pvt_app.optwind.instance import instance_from_dict
 from pvt_app.optwind.value import score_plan
+from pvt_app.testing import optw_instance
 
 ROOT = Path(__file__).resolve().parents[2] / ".." / "shared" / "benchmarks" / "optw"
 SMALL = ["tsiligirides_problem_2_budget_15", "50_c101", "c101"]
@@ -98,14 +98,9 @@ def test_scaling_is_exact_for_truncated_families(optw: Path) -> None:
 
 
 def test_peers_refuse_instances_that_are_not_plain_optw() -> None:
-    inst = instance_from_dict({
-        "format": "optwind/1",
-        "positions": {"count": 2, "dist": [[0, 1], [1, 0]], "start": 0, "end": 0},
-        "faces": [{"step": 1, "cap": 1}, {"step": 1, "cap": 1}],
-        "nodes": [{"position": 1, "open_s": 0, "close_s": 9, "views": [{"face": 0, "score": 1},
-                                                                      {"face": 1, "score": 1}]}],
-        "rover": {"speed_mps": 1.0, "time_budget_s": 10},
-    })
+    both_faces = [{"face": 0, "score": 1}, {"face": 1, "score": 1}]
+    inst = optw_instance([[0, 1], [1, 0]], [(1, 0, 9, None, both_faces)], faces=[{"step": 1, "cap": 1}] * 2,
+                         end=0, time_budget_s=10)
     with pytest.raises(InputError, match="one view per node"):
         integer_data(inst)
 

@@ -4,25 +4,31 @@ from __future__ import annotations
 
 import pytest
 
-from pvt_app.optwind.instance import instance_from_dict
 from pvt_app.optwind.plan import Plan, Stop, plan_from_dict
 from pvt_app.optwind.value import score_plan
+from pvt_app.testing import optw_instance
 
 
-def optw():
-    """A depot (position 0) and three customers; travel time = distance (speed 1)."""
+def optw(end: int | None = 0):
+    """A depot (position 0) and three customers; travel time = distance (speed 1).
+
+    {0, 2} = 14 is the best route (nodes are customers 1, 2, 3 in order)."""
     d = [[0, 10, 20, 30], [10, 0, 10, 20], [20, 10, 0, 10], [30, 20, 10, 0]]
-    return instance_from_dict({
-        "format": "optwind/1",
-        "positions": {"count": 4, "dist": d, "start": 0, "end": 0},
-        "faces": [{"step": s, "cap": s} for s in (5.0, 7.0, 9.0)],
-        "nodes": [
-            {"position": 1, "open_s": 0, "close_s": 15, "service_s": 2, "views": [{"face": 0, "score": 5}]},
-            {"position": 2, "open_s": 30, "close_s": 40, "service_s": 2, "views": [{"face": 1, "score": 7}]},
-            {"position": 3, "open_s": 0, "close_s": 35, "service_s": 2, "views": [{"face": 2, "score": 9}]},
-        ],
-        "rover": {"speed_mps": 1.0, "time_budget_s": 80},
-    })
+    customers = [(1, 0, 15, 2, 5.0), (2, 30, 40, 2, 7.0), (3, 0, 35, 2, 9.0)]
+    return optw_instance(d, customers, end=end, time_budget_s=80)
+
+
+def museum():
+    """§5.1: a few paintings per movement, and they must differ: ratings make pairs.
+
+    Node 0 and node 1 differ by 30° (a pair); node 0 and node 2 by 2° (not a pair)."""
+    paintings = [(1, [0, 0]), (2, [0, 30]), (2, [0, 2])]
+    return optw_instance(
+        [[0, 1, 1], [1, 0, 1], [1, 1, 0]],
+        [(position, 0, 100, None, [{"face": 0, "score": 0.5, "view": view}]) for position, view in paintings],
+        faces=[{"step": 0.5, "cap": 1.0, "name": "impressionism"}],
+        thresholds={"angle_mode": "vector", "relative_view_deg": [20, 45]},
+    )
 
 
 def test_optw_route_scores_once_per_node_and_returns_to_the_depot():
@@ -57,19 +63,7 @@ def test_plan_stops_use_node_indices():
 
 def test_museum_example_needs_two_different_paintings():
     """§5.1: a few paintings per movement, and they must differ: ratings make pairs."""
-    d = [[0, 1, 1], [1, 0, 1], [1, 1, 0]]
-    inst = instance_from_dict({
-        "format": "optwind/1",
-        "positions": {"count": 3, "dist": d},
-        "faces": [{"step": 0.5, "cap": 1.0, "name": "impressionism"}],
-        "nodes": [
-            {"position": 1, "open_s": 0, "close_s": 100, "views": [{"face": 0, "score": 0.5, "view": [0, 0]}]},
-            {"position": 2, "open_s": 0, "close_s": 100, "views": [{"face": 0, "score": 0.5, "view": [0, 30]}]},
-            {"position": 2, "open_s": 0, "close_s": 100, "views": [{"face": 0, "score": 0.5, "view": [0, 2]}]},
-        ],
-        "thresholds": {"angle_mode": "vector", "relative_view_deg": [20, 45]},
-        "rover": {"speed_mps": 1.0},
-    })
+    inst = museum()
     similar = score_plan(inst, Plan((Stop(0, (0,)), Stop(2, (0,)))))
     assert similar.J == 0.5 and similar.stops[1].views[0].reason == "pair angle out of range"
     assert score_plan(inst, Plan((Stop(0, (0,)), Stop(1, (0,))))).J == 1.0

@@ -17,7 +17,7 @@ from pvt_app.site import load_site
 from pvt_app.testing import chord_distances, grid_instance
 from pvt_app.world import build_world
 from pvt_app.world.instance import world_instance
-from tests.optwind.test_explicit_nodes import optw
+from tests.optwind.test_explicit_nodes import museum, optw
 from tests.optwind.test_worked_example import AZ, view_angle, worked_example
 
 WITH_SUN_LIMIT = {
@@ -132,22 +132,6 @@ def test_without_a_warm_start_the_optimum_is_the_same():
 
 # ---------------------------------------------------------------------------------------
 # Explicit nodes
-
-
-def museum():
-    """§5.1: two paintings of one movement that differ enough make a pair."""
-    return instance_from_dict({
-        "format": "optwind/1",
-        "positions": {"count": 3, "dist": [[0, 1, 1], [1, 0, 1], [1, 1, 0]]},
-        "faces": [{"step": 0.5, "cap": 1.0}],
-        "nodes": [
-            {"position": 1, "open_s": 0, "close_s": 100, "views": [{"face": 0, "score": 0.5, "view": [0, 0]}]},
-            {"position": 2, "open_s": 0, "close_s": 100, "views": [{"face": 0, "score": 0.5, "view": [0, 30]}]},
-            {"position": 2, "open_s": 0, "close_s": 100, "views": [{"face": 0, "score": 0.5, "view": [0, 2]}]},
-        ],
-        "thresholds": {"angle_mode": "vector", "relative_view_deg": [20, 45]},
-        "rover": {"speed_mps": 1.0},
-    })
 
 
 @pytest.mark.parametrize(("make", "optimum", "nodes"), [(optw, 14.0, {0, 2}), (museum, 1.0, {0, 1})])

@@ -5,7 +5,6 @@ objective, and plain OPTW benchmark routes close to the best known."""
 from __future__ import annotations
 
 import csv
-import math
 import random
 from pathlib import Path
 
@@ -13,6 +12,7 @@ import pytest
 from pvt_planner_ils.optw import additive_values
 from pvt_planner_ils.views import ViewModel
 
+from pvt_app.bench.optw_files import read_optw
 from pvt_app.optwind.instance import instance_from_dict
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import score_plan
@@ -20,6 +20,7 @@ from pvt_app.planning.run import run_planner
 from pvt_app.site import load_site
 from pvt_app.world import build_world
 from pvt_app.world.instance import world_instance
+from tests.optwind.test_explicit_nodes import museum, optw
 
 OPTW = Path(__file__).resolve().parents[3] / "shared" / "benchmarks" / "optw"
 
@@ -135,38 +136,22 @@ def test_cancel_returns_a_feasible_plan_at_once(simple_pit):
 # --- explicit nodes ---------------------------------------------------------------------
 
 
-def three_customers(end: int | None = 0):
-    """tests/optwind/test_explicit_nodes.py's OPTW: {0, 2} = 14 is the best route."""
-    d = [[0, 10, 20, 30], [10, 0, 10, 20], [20, 10, 0, 10], [30, 20, 10, 0]]
-    return instance_from_dict({
-        "format": "optwind/1",
-        "positions": {"count": 4, "dist": d, "start": 0, "end": end},
-        "faces": [{"step": s, "cap": s} for s in (5.0, 7.0, 9.0)],
-        "nodes": [
-            {"position": 1, "open_s": 0, "close_s": 15, "service_s": 2, "views": [{"face": 0, "score": 5}]},
-            {"position": 2, "open_s": 30, "close_s": 40, "service_s": 2, "views": [{"face": 1, "score": 7}]},
-            {"position": 3, "open_s": 0, "close_s": 35, "service_s": 2, "views": [{"face": 2, "score": 9}]},
-        ],
-        "rover": {"speed_mps": 1.0, "time_budget_s": 80},
-    })
-
-
 def test_plain_optw_uses_the_route_model_and_finds_the_best_route():
-    inst = three_customers()
+    inst = optw()
     assert additive_values(inst) is not None
     result = run_planner("ils:iterations=50", inst)
     assert result.score.feasible and result.score.J == 14.0
 
 
 def test_route_and_sequence_models_agree_on_a_small_optw():
-    inst = three_customers(end=None)
+    inst = optw(end=None)
     route = run_planner("ils:iterations=50:model=route", inst).score
     sequence = run_planner("ils:iterations=50:model=sequence", inst).score
     assert route.feasible and sequence.feasible and route.J == sequence.J
 
 
 def test_locked_optw_visit_is_kept():
-    inst = three_customers()
+    inst = optw()
     lock = Stop(1, (1,), locked=True)  # customer 1 alone: 7, and nothing else fits after it
     result = run_planner("ils:iterations=20", inst, locked=(lock,))
     assert [(s.node, s.faces) for s in result.plan.stops if s.locked] == [(1, (1,))]
@@ -175,48 +160,13 @@ def test_locked_optw_visit_is_kept():
 
 def test_pairs_between_explicit_nodes_use_the_sequence_model():
     """§5.1's museum: two views of one painting pay only when they differ enough."""
-    inst = instance_from_dict({
-        "format": "optwind/1",
-        "positions": {"count": 3, "dist": [[0, 1, 1], [1, 0, 1], [1, 1, 0]]},
-        "faces": [{"step": 0.5, "cap": 1.0}],
-        "nodes": [
-            {"position": 1, "open_s": 0, "close_s": 100, "views": [{"face": 0, "score": 0.5, "view": [0, 0]}]},
-            {"position": 2, "open_s": 0, "close_s": 100, "views": [{"face": 0, "score": 0.5, "view": [0, 30]}]},
-            {"position": 2, "open_s": 0, "close_s": 100, "views": [{"face": 0, "score": 0.5, "view": [0, 2]}]},
-        ],
-        "thresholds": {"angle_mode": "vector", "relative_view_deg": [20, 45]},
-        "rover": {"speed_mps": 1.0},
-    })
+    inst = museum()
     assert additive_values(inst) is None
     result = run_planner("ils:iterations=30", inst)
     assert result.score.feasible and result.score.J == 1.0
 
 
 # --- OPTW benchmarks ----------------------------------------------------------------------
-
-
-def _read_optw(path: Path):
-    try:
-        from pvt_app.bench.optw_files import read_optw
-    except ImportError:  # the shared reader is not installed: FORMAT.md, by hand
-        return _private_read_optw(path)
-    return read_optw(path)
-
-
-def _private_read_optw(path: Path):
-    rows = [line.split() for line in path.read_text().splitlines() if line.strip()]
-    pts = rows[2: 2 + int(rows[0][2]) + 1]
-    scale = 100 if path.name.startswith("pr") else 10
-    xy = [(float(t[1]), float(t[2])) for t in pts]
-    dist = [[math.floor(math.hypot(a[0] - b[0], a[1] - b[1]) * scale + 1e-9) / scale for b in xy] for a in xy]
-    return instance_from_dict({
-        "format": "optwind/1", "name": path.stem,
-        "positions": {"count": len(pts), "dist": dist, "start": 0, "end": 0},
-        "faces": [{"step": float(t[4]), "cap": float(t[4])} for t in pts[1:]],
-        "nodes": [{"position": i, "open_s": float(t[-2]), "close_s": float(t[-1]), "service_s": float(t[3]),
-                   "views": [{"face": i - 1, "score": float(t[4])}]} for i, t in enumerate(pts) if i],
-        "rover": {"speed_mps": 1.0, "time_budget_s": float(pts[0][-1])},
-    }, str(path))
 
 
 def _bks(name: str) -> float:
@@ -227,7 +177,7 @@ def _bks(name: str) -> float:
 @pytest.mark.skipif(not (OPTW / "bks.csv").exists(), reason=f"OPTW benchmarks not found at {OPTW}")
 @pytest.mark.parametrize("name", ["c101", "r101", "rc101"])
 def test_solomon_route_is_near_the_best_known(name):
-    inst = _read_optw(OPTW / "solomon" / f"{name}.txt")
+    inst = read_optw(OPTW / "solomon" / f"{name}.txt")
     result = run_planner("ils:iterations=300", inst, seed=1)
     assert result.score.feasible, result.score.violation
     assert 0.97 * _bks(name) <= result.score.J
@@ -235,7 +185,7 @@ def test_solomon_route_is_near_the_best_known(name):
 
 @pytest.mark.skipif(not (OPTW / "bks.csv").exists(), reason=f"OPTW benchmarks not found at {OPTW}")
 def test_optw_run_is_reproducible():
-    inst = _read_optw(OPTW / "solomon" / "r201.txt")
+    inst = read_optw(OPTW / "solomon" / "r201.txt")
     runs = [run_planner("ils:iterations=25", inst, seed=9).plan.stops for _ in range(2)]
     assert runs[0] == runs[1]
 

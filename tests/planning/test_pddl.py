@@ -13,10 +13,9 @@ import pytest
 from pvt_app.errors import PlanError
 from pvt_app.fileio import write_json_atomic
 from pvt_app.interfaces import PlanRequest
-from pvt_app.optwind.instance import FORMAT, instance_from_dict
 from pvt_app.optwind.value import score_plan
 from pvt_app.planning.run import PlanResult, run_planner
-from pvt_app.testing import chord_distances, grid_instance
+from pvt_app.testing import chord_distances, grid_instance, optw_instance
 
 pytest.importorskip("unified_planning", reason="the pddl planner needs unified-planning (pip install '.[pddl]')")
 
@@ -161,11 +160,7 @@ def test_too_many_goals_for_the_oversubscription_planner_is_refused_with_the_way
 
 
 def test_explicit_node_instances_are_not_encoded() -> None:
-    inst = instance_from_dict({
-        "format": FORMAT, "positions": {"count": 1, "dist": [[0]]}, "faces": [{}],
-        "nodes": [{"position": 0, "open_s": 0, "close_s": 10, "views": [{"face": 0, "score": 1}]}],
-        "rover": {"speed_mps": 1.0},
-    })
+    inst = optw_instance([[0]], [(0, 0, 10, None, [{"face": 0, "score": 1}])], faces=[{}])
     with pytest.raises(PlanError, match="grid instances"):
         run_planner("pddl", inst, time_limit_s=30)
 
