@@ -37,17 +37,9 @@ def _load_instance(path: str):  # type: ignore[no-untyped-def]
 
 
 def _emit(args: argparse.Namespace, data: dict[str, Any], text: str) -> None:
-    if getattr(args, "json", False):
-        json.dump(data, sys.stdout, indent=1)
-        sys.stdout.write("\n")
-    else:
-        print(text)
-    out = getattr(args, "output", None)
-    if out:
-        from pvt_app.fileio import write_json_atomic
+    from pvt_app.output import emit_result
 
-        write_json_atomic(out, data)
-        print(f"wrote {out}", file=sys.stderr)
+    emit_result(data, text, as_json=getattr(args, "json", False), output=getattr(args, "output", None))
 
 
 # ---------------------------------------------------------------------------------------

@@ -11,7 +11,6 @@ gap_pct = 100 · (bks − score) / bks; family and overall means are over instan
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import statistics
@@ -299,19 +298,12 @@ def add_bench_optw_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_bench_optw(args: argparse.Namespace) -> int:
-    from pvt_app.fileio import write_json_atomic
+    from pvt_app.output import emit_result
 
     root = locate_optw(args.root) if args.root is None else Path(args.root)
     if root is None:
         raise InputError(None, "ROOT", f"give the optw benchmark folder, or set ${OPTW_DIR_ENV}")
     result = bench_optw(root, args.planner, args.time_limit, only=args.only, seeds=args.seeds,
                         peers=args.peers, progress=lambda line: print(line, file=sys.stderr, flush=True))
-    if args.json:
-        json.dump(result, sys.stdout, indent=1)
-        sys.stdout.write("\n")
-    else:
-        print(bench_optw_text(result))
-    if args.output:
-        write_json_atomic(args.output, result)
-        print(f"wrote {args.output}", file=sys.stderr)
+    emit_result(result, lambda: bench_optw_text(result), as_json=args.json, output=args.output)
     return 0

@@ -4,13 +4,13 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from pvt_app.errors import InputError
+from pvt_app.output import emit_result
 
 AddCommand = Callable[[str, Callable[[argparse.Namespace], int], str], argparse.ArgumentParser]
 
@@ -23,11 +23,6 @@ def parse_thresholds(text: str, source: str = "--thresholds") -> tuple[float, ..
     if not values or min(values) <= 0:
         raise InputError(None, source, f"expected positive distances in metres, got {text!r}")
     return values
-
-
-def _print_json(data: dict[str, Any]) -> None:
-    json.dump(data, sys.stdout, indent=1)
-    sys.stdout.write("\n")
 
 
 def run_reconstructor(name: str, run_dir: str, out_dir: str, **options: Any) -> dict[str, Any]:
@@ -73,10 +68,7 @@ def cmd_reconstruct(args: argparse.Namespace) -> int:
     except ReconstructionError as exc:
         print(f"pvt: reconstruction failed: {exc}", file=sys.stderr)
         return 1
-    if args.json:
-        _print_json(result)
-    else:
-        print(reconstruction_text(result, out))
+    emit_result(result, lambda: reconstruction_text(result, out), as_json=args.json)
     return 0 if result.get("status") == "ok" else 1
 
 
@@ -91,14 +83,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             raise InputError(args.model, "recon.json", "names no run; give --truth")
     result = evaluate_model(args.model, truth, parse_thresholds(args.thresholds), criterion_m=args.criterion,
                             max_position_error_m=args.max_position_error, spacing_m=args.spacing)
-    if args.output:
-        from pvt_app.fileio import write_json_atomic
-
-        write_json_atomic(args.output, result)
-    if args.json:
-        _print_json(result)
-    else:
-        print(evaluation_text(result))
+    emit_result(result, lambda: evaluation_text(result), as_json=args.json, output=args.output, announce=False)
     return 0
 
 
@@ -108,14 +93,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     result = planned_vs_random(args.site, trials=args.trials, seed=args.seed, planner=args.planner,
                                pixels=args.pixels, workdir=args.workdir, max_features=args.max_features,
                                tau_m=args.tau, progress=None if args.json else lambda m: print(m, file=sys.stderr))
-    if args.output:
-        from pvt_app.fileio import write_json_atomic
-
-        write_json_atomic(args.output, result)
-    if args.json:
-        _print_json(result)
-    else:
-        print(experiment_text(result))
+    emit_result(result, lambda: experiment_text(result), as_json=args.json, output=args.output, announce=False)
     return 0
 
 
@@ -124,14 +102,7 @@ def cmd_bench_recon(args: argparse.Namespace) -> int:
 
     result = bench_recon(args.site, [int(n) for n in args.images.split(",")], args.pixels, args.repeat,
                          args.workdir, max_features=args.max_features)
-    if args.output:
-        from pvt_app.fileio import write_json_atomic
-
-        write_json_atomic(args.output, result)
-    if args.json:
-        _print_json(result)
-    else:
-        print(bench_recon_text(result))
+    emit_result(result, lambda: bench_recon_text(result), as_json=args.json, output=args.output, announce=False)
     return 0
 
 
