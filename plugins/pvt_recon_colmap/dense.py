@@ -27,8 +27,9 @@ DISPARITY_MARGIN = 0.25
 #: Pixels whose neighbourhood (the SGBM window) varies less than this (σ, 8-bit DN) are not
 #: matched: deep shadow holds little but sensor noise, and SGBM would match the noise.
 MIN_TEXTURE_DN = 4.0
-#: Widest disparity search (px): a wider one means the sparse points disagree.
-MAX_DISPARITIES = 256
+#: Widest disparity search, as a share of the image width: a wider one means the sparse
+#: points disagree.
+MAX_DISPARITY_SHARE = 0.5
 #: A pair is not rectified when a camera would turn more than this to the common
 #: orientation: its baseline runs too close to the line of sight for row matching.
 MAX_TURN_DEG = 45.0
@@ -131,7 +132,8 @@ def disparity_range(rect: Rectified, sparse_points: np.ndarray) -> tuple[int, in
     pad = DISPARITY_MARGIN * (hi - lo) + 4
     low = int(np.floor(lo - pad))
     span = int(np.ceil((hi + pad - low) / 16.0)) * 16
-    return low, int(np.clip(span, 16, MAX_DISPARITIES))
+    widest = 16 * int(MAX_DISPARITY_SHARE * width / 16)
+    return low, int(np.clip(span, 16, max(widest, 16)))
 
 
 def match_pair(rect: Rectified, sparse_points: np.ndarray, num_threads: int = 2) -> np.ndarray:

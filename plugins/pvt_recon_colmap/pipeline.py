@@ -32,19 +32,23 @@ SPARSE_NOTE = ("dense PatchMatch stereo needs a CUDA build of COLMAP; the CPU py
 def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm",
                     images: list[str] | None = None, num_threads: int = 2, seed: int = 0,
                     max_image_size: int = -1, max_features: int = 4096, quiet: bool = True,
-                    also_known_poses: bool = False, dense: bool = True, dense_stride: int = 1) -> dict[str, Any]:
+                    also_known_poses: bool = False, dense: bool = True, dense_stride: int = 1,
+                    wide_baseline: bool = False) -> dict[str, Any]:
     """Reconstruct the captures of a run (all, or those whose image names are in `images`);
     `route` is `sfm` (incremental mapping, then alignment to the rover poses) or
     `known-poses` (triangulation from the recorded poses). `max_features`: SIFT features
     per image; `max_image_size`: longest side images are scaled to (−1: as they are).
     `also_known_poses` (with `sfm`): also triangulate the same matches from the recorded
     poses into `out_dir/known-poses/`. `dense`: match posed image pairs densely on the CPU
-    (`pvt_recon_colmap.dense`; every `dense_stride`-th pixel each way). Returns the
-    `recon.json` dict."""
+    (`pvt_recon_colmap.dense`; every `dense_stride`-th pixel each way). `wide_baseline`:
+    affine-shape SIFT with domain-size pooling and guided matching, COLMAP's advice for
+    pictures far apart in angle. Returns the `recon.json` dict."""
     import pycolmap
 
     if quiet:
-        pycolmap.logging.minloglevel = 2  # COLMAP's per-step INFO lines would drown the CLI output
+        # COLMAP's per-step lines would drown the CLI output, and its one ERROR line (the
+        # mapper made no model) says what `registered_images` and `status` say anyway.
+        pycolmap.logging.minloglevel = 3
 
     if route not in ("sfm", "known-poses"):
         raise InputError("--route", None, f"expected sfm or known-poses, got {route!r}")
@@ -59,13 +63,14 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
     (out / "sparse").mkdir(parents=True)
     pycolmap.set_random_seed(seed)
     database = out / "database.db"
-    _extract_and_match(run, captures, database, num_threads, max_image_size, max_features)
+    _extract_and_match(run, captures, database, num_threads, max_image_size, max_features, wide_baseline)
     if route == "sfm":
         model = _incremental(database, run, out, num_threads, seed)
     else:
         model = _triangulate_known(database, run, captures, out, num_threads, seed)
     result = _finish(run, captures, model, out, route, dense, num_threads, dense_stride)
     result.update({"seconds": time.perf_counter() - started, "max_features": max_features,
+                   "wide_baseline": wide_baseline,
                    "num_threads": num_threads, "seed": seed})
     if also_known_poses and route == "sfm":
         known = out / "known-poses"
@@ -94,7 +99,7 @@ def _select(run: Run, images: list[str] | None) -> list[Capture]:
 
 
 def _extract_and_match(run: Run, captures: list[Capture], database: Path, num_threads: int,
-                       max_image_size: int, max_features: int) -> None:
+                       max_image_size: int, max_features: int, wide_baseline: bool) -> None:
     import pycolmap
 
     width, height, fx, fy, cx, cy = run.intrinsics()
@@ -105,11 +110,15 @@ def _extract_and_match(run: Run, captures: list[Capture], database: Path, num_th
     extraction.num_threads = num_threads
     extraction.max_image_size = max_image_size
     extraction.sift.max_num_features = max_features
+    if wide_baseline:  # COLMAP's advice for pictures far apart in angle (CPU only)
+        extraction.sift.estimate_affine_shape = True
+        extraction.sift.domain_size_pooling = True
     pycolmap.extract_features(database, run.root, image_names=[c.image for c in captures],
                               camera_mode=pycolmap.CameraMode.SINGLE, reader_options=reader,
                               extraction_options=extraction, device=pycolmap.Device.cpu)
     matching = pycolmap.FeatureMatchingOptions()
     matching.num_threads = num_threads
+    matching.guided_matching = wide_baseline
     verification = pycolmap.TwoViewGeometryOptions()
     verification.ransac.random_seed = 1
     pycolmap.match_exhaustive(database, matching_options=matching, verification_options=verification,

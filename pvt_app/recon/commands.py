@@ -70,7 +70,8 @@ def cmd_reconstruct(args: argparse.Namespace) -> int:
     try:
         result = run_reconstructor(args.reconstructor, args.run, out, route=args.route,
                                    num_threads=args.threads, seed=args.seed, max_features=args.max_features,
-                                   dense=args.dense, dense_stride=args.dense_stride)
+                                   dense=args.dense, dense_stride=args.dense_stride,
+                                   wide_baseline=args.wide_baseline)
     except ReconstructionError as exc:
         print(f"pvt: reconstruction failed: {exc}", file=sys.stderr)
         return 1
@@ -127,6 +128,9 @@ def add_recon_commands(add: AddCommand, bench: argparse._SubParsersAction) -> No
                     help="stop at the sparse model (no semi-global matching of image pairs)")
     sp.add_argument("--dense-stride", type=int, default=1,
                     help="keep every Nth dense pixel each way (default 1: all)")
+    sp.add_argument("--wide-baseline", action="store_true",
+                    help="affine-adapted, domain-size-pooled SIFT and guided matching, for pictures taken far "
+                         "apart in angle (slower)")
     sp.add_argument("--json", action="store_true")
 
     sp = add("evaluate", cmd_evaluate, "score a model against the truth terrain (precision, recall, F, voxels, faces)")

@@ -10,8 +10,9 @@ drawn at random from the nodes that see it, each pair reconstructed on its own.
    division (sun on the face at any illumination angle) — without regard to the view,
    illumination and stereo limits. Render them with the rover's renderer at the division's
    centre time.
-4. Reconstruct every pair on its own (incremental SfM, aligned to the recorded poses) and
-   the whole planned trajectory together, and score the target face against the truth.
+4. Reconstruct every pair on its own (incremental SfM, aligned to the recorded poses, then
+   the CPU dense step of `pvt reconstruct`) and the whole planned trajectory together, and
+   score the target face against the truth.
 
 A face is *reconstructed* when at least half of its truth surface samples lie within 2τ of
 a model point, τ being the site's `camera.target_resolution_m` or, when unset, the 3D
@@ -19,8 +20,8 @@ resolution the camera gives at the planned range by eq. 4.1: τ = p_ratio × ran
 2 tan(fov_x / 2) / pixels_x, with the median range of the planned views and the width of
 the pictures taken. Each pair's matches are also triangulated from the recorded poses
 (reported under `known_poses`), which separates what the poses cost from what the matches
-give. The per-face
-F-score is at 2τ over the face's truth samples and the model points on the face. An *SfM
+give. The face's truth surface is sampled every τ. The per-face F-score is at 2τ over
+the face's truth samples and the model points on the face. An *SfM
 failure* is a pair for which COLMAP's mapper registers fewer than two images.
 """
 
@@ -35,11 +36,14 @@ from typing import Any
 import numpy as np
 
 from pvt_app.errors import PlanError
-from pvt_app.recon.faces import assign_to_faces, default_band_m
+from pvt_app.recon.faces import assign_to_faces, default_band_m, near_face
 from pvt_app.recon.metrics import distances_to_points, f_score
 from pvt_app.recon.plyio import read_points_ply
+from pvt_app.recon.refine import refine_onto_truth
 
 Progress = Callable[[str], None] | None
+#: ICP reach for the refined score, in τ: takes out misplacements of a few τ, no more.
+REFINE_REACH_TAU = 5.0
 
 
 def planned_pairs(score: Any) -> dict[int, tuple[int, int]]:
@@ -87,6 +91,18 @@ class FaceScorer:
         self.samples = target.points
 
     def score(self, points: np.ndarray, face: int) -> dict[str, Any]:
+        """Coverage, precision and F at 2τ of `points` on `face` as the poses placed them,
+        and the same under `refined` after a rigid ICP of the face's neighbourhood onto the
+        truth (`pvt_app.recon.refine`, reach 5τ)."""
+        points = np.asarray(points, float).reshape(-1, 3)
+        placed = self._score(points, face)
+        local = points[near_face(points, self.faces, face, self.band)]
+        fit = refine_onto_truth(local, self.truth.mesh, REFINE_REACH_TAU * self.tau, self.truth.centroid_tree())
+        refined = self._score(fit.apply(points), face) if len(local) else dict(placed)
+        refined.update({"moved_m": fit.moved_m, "turned_deg": fit.turned_deg})
+        return {**placed, "refined": refined}
+
+    def _score(self, points: np.ndarray, face: int) -> dict[str, Any]:
         d = 2 * self.tau
         on_face = points[assign_to_faces(points, self.faces, self.band) == face]
         samples = self.samples[self.truth_face == face]
@@ -227,7 +243,9 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
              "faces": {str(face): scorer.score(whole_points, face) for face in sorted(pairs)}}
     return {
         "site": site, "planner": result.label, "trials": trials, "seed": seed, "tau_m": tau,
-        "criterion": f"reconstructed: >= 50% of the face's truth surface within 2*tau = {2 * tau:.3f} m of a model point",
+        "criterion": (f"reconstructed: >= 50% of the face's truth surface within 2*tau = {2 * tau:.4g} m of a model "
+                      f"point; refined: after rigid ICP of the face's neighbourhood onto the truth "
+                      f"(reach {REFINE_REACH_TAU:g} tau)"),
         "pixels": list(run.intrinsics()[:2]), "max_features": max_features,
         "planned": _totals([r["planned"] for r in rows]),
         "random": _totals([t for r in rows for t in r["random"]]),
@@ -235,56 +253,59 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
     }
 
 
+def _summary(scores: list[dict[str, Any]]) -> dict[str, Any]:
+    def mean(key: str) -> float:
+        return float(np.mean([o[key] for o in scores])) if scores else 0.0
+
+    return {"faces_reconstructed": sum(o["reconstructed"] for o in scores), "mean_f_score": mean("f_score"),
+            "mean_coverage": mean("coverage"), "mean_points_on_face": mean("points_on_face")}
+
+
 def _totals(outcomes: list[dict[str, Any]]) -> dict[str, Any]:
+    """Totals over pairs: as the SfM poses placed the model (top level), after the rigid
+    refinement (`refined`), and for the known-pose route (`known_poses`, with its own
+    `refined`)."""
     known = [o["known_poses"] for o in outcomes]
     return {
-        "pairs": len(outcomes),
-        "faces_targeted": len(outcomes),
-        "faces_reconstructed": sum(o["reconstructed"] for o in outcomes),
+        "pairs": len(outcomes), "faces_targeted": len(outcomes),
         "sfm_failures": sum(not o["sfm"] for o in outcomes),
-        "mean_f_score": float(np.mean([o["f_score"] for o in outcomes])) if outcomes else 0.0,
-        "mean_coverage": float(np.mean([o["coverage"] for o in outcomes])) if outcomes else 0.0,
-        "mean_points_on_face": float(np.mean([o["points_on_face"] for o in outcomes])) if outcomes else 0.0,
-        "known_poses": {
-            "faces_reconstructed": sum(k["reconstructed"] for k in known),
-            "mean_f_score": float(np.mean([k["f_score"] for k in known])) if known else 0.0,
-            "mean_coverage": float(np.mean([k["coverage"] for k in known])) if known else 0.0,
-            "mean_points_on_face": float(np.mean([k["points_on_face"] for k in known])) if known else 0.0,
-        },
+        **_summary(outcomes), "refined": _summary([o["refined"] for o in outcomes]),
+        "known_poses": {**_summary(known), "refined": _summary([k["refined"] for k in known])},
     }
 
 
 def experiment_text(result: dict[str, Any]) -> str:
-    """Per-face table shaped like thesis Table 7.2, then the totals."""
+    """Per-face table shaped like thesis Table 7.2, then the totals. Each count is given as
+    placed by the poses / after the rigid refinement; known poses in brackets."""
     lines = [f"site {result['site']}  planner {result['planner']}  trials {result['trials']}  seed {result['seed']}  "
-             f"τ {result['tau_m']:.3f} m", result["criterion"], "",
-             "SfM model (known-pose triangulation of the same matches in brackets)",
-             f"{'face':>4}  {'planned':<34}  {'random: no SfM':>14} {'misses face':>11} {'reconstructed':>13}  "
-             f"{'mean F':>11}  {'mean cover':>11}"]
+             f"τ {result['tau_m']:.4g} m", result["criterion"], "",
+             "reconstructed as placed by the SfM poses / after rigid refinement onto the truth "
+             "[the same with the recorded poses]",
+             f"{'face':>4}  {'planned':<24} {'F':>4}  {'random: no SfM':>14} {'reconstructed':>20} {'mean F':>11}"]
+    yes = {True: "yes", False: "no"}
     for row in result["faces"]:
-        p = row["planned"]
-        r = row["random"]
+        p, r, kp = row["planned"], row["random"], row["planned"]["known_poses"]
+        state = ("no SfM" if not p["sfm"] else
+                 f"{yes[p['reconstructed']]}/{yes[p['refined']['reconstructed']]} "
+                 f"[{yes[kp['reconstructed']]}/{yes[kp['refined']['reconstructed']]}]")
         no_sfm = sum(not t["sfm"] for t in r)
-        ok = sum(t["reconstructed"] for t in r)
-        kp = p["known_poses"]
-        state = "reconstructed" if p["reconstructed"] else ("no SfM" if not p["sfm"] else "misses face")
-        planned = f"{state} F {p['f_score']:.2f} [{'yes' if kp['reconstructed'] else 'no'} F {kp['f_score']:.2f}]"
-        ok_kp = sum(t["known_poses"]["reconstructed"] for t in r)
+        counts = (f"{sum(t['reconstructed'] for t in r)}/{sum(t['refined']['reconstructed'] for t in r)} "
+                  f"[{sum(t['known_poses']['reconstructed'] for t in r)}/"
+                  f"{sum(t['known_poses']['refined']['reconstructed'] for t in r)}]")
         mean_f = f"{np.mean([t['f_score'] for t in r]):.2f} [{np.mean([t['known_poses']['f_score'] for t in r]):.2f}]"
-        cover = f"{np.mean([t['coverage'] for t in r]):.2f} [{np.mean([t['known_poses']['coverage'] for t in r]):.2f}]"
-        lines.append(f"{row['face']:>4}  {planned:<34}  {no_sfm:>14} {len(r) - no_sfm - ok:>11} "
-                     f"{f'{ok} [{ok_kp}]':>13}  {mean_f:>11}  {cover:>11}")
+        lines.append(f"{row['face']:>4}  {state:<24} {p['f_score']:>4.2f}  {no_sfm:>14} {counts:>20} {mean_f:>11}")
     for label in ("planned", "random"):
         t = result[label]
         k = t["known_poses"]
-        lines.append(f"{label:<8} {t['faces_reconstructed']} of {t['faces_targeted']} reconstructed "
-                     f"[{k['faces_reconstructed']} with known poses], {t['sfm_failures']} SfM failures, "
-                     f"mean F {t['mean_f_score']:.2f} [{k['mean_f_score']:.2f}], mean coverage "
-                     f"{t['mean_coverage']:.2f} [{k['mean_coverage']:.2f}], mean points on the face "
-                     f"{t['mean_points_on_face']:.0f} [{k['mean_points_on_face']:.0f}]")
+        lines.append(f"{label:<8} {t['faces_reconstructed']}/{t['refined']['faces_reconstructed']} of "
+                     f"{t['faces_targeted']} reconstructed [{k['faces_reconstructed']}/"
+                     f"{k['refined']['faces_reconstructed']}], {t['sfm_failures']} SfM failures, mean F "
+                     f"{t['mean_f_score']:.2f}/{t['refined']['mean_f_score']:.2f} [{k['mean_f_score']:.2f}], mean "
+                     f"points on the face {t['mean_points_on_face']:.0f} [{k['mean_points_on_face']:.0f}]")
     w = result["whole_trajectory"]
     done = sum(f["reconstructed"] for f in w["faces"].values())
+    refined = sum(f["refined"]["reconstructed"] for f in w["faces"].values())
     lines.append(f"whole trajectory: {w['registered_images']} of {w['input_images']} images registered, "
-                 f"{w['points']} points, {done} of {len(w['faces'])} target faces reconstructed")
+                 f"{w['points']} points, {done}/{refined} of {len(w['faces'])} target faces reconstructed")
     lines.append(f"{result['seconds']:.0f} s")
     return "\n".join(lines)

@@ -56,3 +56,14 @@ def face_results(
             "coverage_at_criterion": share, "reconstructed": bool(n_t and share >= reconstructed_share),
         })
     return rows
+
+
+def near_face(points: np.ndarray, faces: FaceSet, face: int, band_m: float, grow: float = 1.5) -> np.ndarray:
+    """Mask [N] of the points whose projection falls within face `face`'s rectangle grown by
+    `grow` about its centre and lie within `2 * band_m` of its plane: the face's
+    neighbourhood, for fitting a model's placement there."""
+    points = np.asarray(points, float).reshape(-1, 3)
+    rel = points - faces.center[face]
+    u, v = rel @ faces.x_axis[face], rel @ faces.y_axis[face]
+    return ((np.abs(u) <= grow * faces.width[face] / 2) & (np.abs(v) <= grow * faces.height[face] / 2)
+            & (np.abs(rel @ faces.normal[face]) <= 2 * band_m))

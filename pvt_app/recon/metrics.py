@@ -62,32 +62,41 @@ def sample_truth(mesh: object, spacing_m: float = 0.05, max_samples: int = 2_000
     return TruthSamples(np.asarray(points, float), np.asarray(tri), spacing_m)
 
 
-def distances_to_mesh(mesh: object, points: np.ndarray, tree: Any = None, k: int = 16,
-                      chunk: int = 20_000) -> np.ndarray:
-    """Unsigned point-to-surface distance [N] (m) of `points` [N, 3] to a trimesh mesh.
+def closest_on_mesh(mesh: object, points: np.ndarray, tree: Any = None, k: int = 16,
+                    chunk: int = 20_000) -> np.ndarray:
+    """The nearest surface point [N, 3] of a trimesh mesh to each of `points` [N, 3].
 
     Candidate triangles are the `k` whose centroids are nearest each point (`tree`: a k-d
-    tree over the triangle centroids, built if not given); the exact point-to-triangle
-    distance is taken over them. For a mesh of similar-sized triangles the nearest
-    triangle is among them unless more than `k` centroids are closer than its own."""
+    tree over the triangle centroids, built if not given); the exact closest point is taken
+    over them. For a mesh of similar-sized triangles the nearest triangle is among them
+    unless more than `k` centroids are closer than its own."""
     import trimesh
     from scipy.spatial import cKDTree
 
     points = np.asarray(points, float).reshape(-1, 3)
     if len(points) == 0:
-        return np.zeros(0)
+        return np.zeros((0, 3))
     triangles = np.asarray(mesh.triangles)  # type: ignore[attr-defined]
     tree = cKDTree(triangles.mean(axis=1)) if tree is None else tree
     k = min(k, len(triangles))
-    out = np.empty(len(points))
+    out = np.empty_like(points)
     for start in range(0, len(points), chunk):
         block = points[start:start + chunk]
         _, idx = tree.query(block, k=k, workers=1)
         cand = np.asarray(idx).reshape(len(block), k)
         repeated = np.repeat(block, k, axis=0)
-        closest = trimesh.triangles.closest_point(triangles[cand.ravel()], repeated)
-        out[start:start + chunk] = np.linalg.norm(closest - repeated, axis=1).reshape(len(block), k).min(axis=1)
+        closest = trimesh.triangles.closest_point(triangles[cand.ravel()], repeated).reshape(len(block), k, 3)
+        best = np.linalg.norm(closest - block[:, None, :], axis=2).argmin(axis=1)
+        out[start:start + chunk] = closest[np.arange(len(block)), best]
     return out
+
+
+def distances_to_mesh(mesh: object, points: np.ndarray, tree: Any = None, k: int = 16,
+                      chunk: int = 20_000) -> np.ndarray:
+    """Unsigned point-to-surface distance [N] (m) of `points` [N, 3] to a trimesh mesh (the
+    candidate search of `closest_on_mesh`)."""
+    points = np.asarray(points, float).reshape(-1, 3)
+    return np.linalg.norm(closest_on_mesh(mesh, points, tree, k, chunk) - points, axis=1)
 
 
 def distances_to_points(queries: np.ndarray, points: np.ndarray) -> np.ndarray:
