@@ -8,7 +8,6 @@ captures up to the fault are read as usual.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -16,8 +15,6 @@ from typing import Any
 import numpy as np
 
 from pvt_app.errors import InputError
-
-RUN_FORMAT = "pvt-run/1"
 
 
 @dataclass(frozen=True)
@@ -61,49 +58,32 @@ def _need(data: dict[str, Any], key: str, source: Path, what: str) -> Any:
 
 
 def load_run(path: str | Path) -> Run:
-    """Read a run directory; raise InputError naming the file and key for anything wrong.
-    Captures whose image file is missing are left out (a fault may cut a run short)."""
-    root = Path(path)
+    """Read a run directory (`pvt_app.rover.runlog.read_run`: a last log line cut off by a
+    crash is ignored) and check what a reconstruction needs; raise InputError naming the
+    file and key for anything wrong. Captures whose image file is missing are left out (a
+    fault may cut a run short)."""
+    from pvt_app.rover.runlog import read_run
+
+    record = read_run(path)
+    root, meta = record.dir, record.meta
     meta_path = root / "run.json"
-    if not meta_path.is_file():
-        raise InputError(str(root), None, "not a run directory: no run.json (make one with `pvt simulate`)")
-    try:
-        meta = json.loads(meta_path.read_text())
-    except json.JSONDecodeError as exc:
-        raise InputError(str(meta_path), None, f"not valid JSON ({exc.msg}, line {exc.lineno})") from None
-    if meta.get("format") != RUN_FORMAT:
-        raise InputError(str(meta_path), "format", f"expected {RUN_FORMAT!r}, got {meta.get('format')!r}")
     camera = _need(meta, "camera", meta_path, "the camera intrinsics")
     for key in ("width", "height", "fx", "fy", "cx", "cy"):
         _need(camera, key, meta_path, f"camera.{key} (a number)")
+    if not (root / "capture.jsonl").is_file():
+        raise InputError(str(root / "capture.jsonl"), None, "missing; expected the capture log of the run")
     truth = root / str(meta.get("truth", "truth.ply"))
-    captures = tuple(_read_captures(root))
+    captures = tuple(_capture(root, event) for event in record.captures)
     site = _need(meta, "site", meta_path, "the site file (or null)")
-    return Run(root, None if site is None else str(site), meta.get("plan"), camera,
-               truth, str(meta.get("status", "complete")), captures, meta)
+    return Run(root, None if site is None else str(site), meta.get("plan"), camera, truth,
+               str(meta.get("status", "complete")), tuple(c for c in captures if (root / c.image).is_file()), meta)
 
 
-def _read_captures(root: Path) -> list[Capture]:
-    log = root / "capture.jsonl"
-    if not log.is_file():
-        raise InputError(str(log), None, "missing; expected the capture log of the run")
-    out = []
-    for number, line in enumerate(log.read_text().splitlines(), start=1):
-        if not line.strip():
-            continue
-        try:
-            event = json.loads(line)
-        except json.JSONDecodeError:
-            raise InputError(str(log), f"line {number}", "not valid JSON") from None
-        if event.get("event") != "capture":
-            continue
-        try:
-            capture = Capture(str(event["image"]), int(event.get("stop", -1)), int(event.get("face", -1)),
-                              np.asarray(event["center"], float).reshape(3),
-                              np.asarray(event["R_cam_to_world"], float).reshape(3, 3), float(event.get("t_s", 0.0)))
-        except (KeyError, ValueError, TypeError) as exc:
-            raise InputError(str(log), f"line {number}", f"a capture needs image, center [3] and "
-                             f"R_cam_to_world [3×3] ({exc!r})") from None
-        if (root / capture.image).is_file():
-            out.append(capture)
-    return out
+def _capture(root: Path, event: dict[str, Any]) -> Capture:
+    try:
+        return Capture(str(event["image"]), int(event.get("stop", -1)), int(event.get("face", -1)),
+                       np.asarray(event["center"], float).reshape(3),
+                       np.asarray(event["R_cam_to_world"], float).reshape(3, 3), float(event.get("t_s", 0.0)))
+    except (KeyError, ValueError, TypeError) as exc:
+        raise InputError(str(root / "capture.jsonl"), f"stop {event.get('stop')}", "a capture needs image, "
+                         f"center [3] and R_cam_to_world [3×3] ({exc!r})") from None

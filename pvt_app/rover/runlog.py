@@ -247,7 +247,7 @@ def read_run(run_dir: str | Path) -> RunRecord:
     d = Path(run_dir)
     meta_path = d / "run.json"
     if not meta_path.exists():
-        raise InputError(d, None, "expected a run folder (no run.json)")
+        raise InputError(d, None, "not a run directory: no run.json (make one with `pvt simulate`)")
     try:
         meta = json.loads(meta_path.read_text())
     except json.JSONDecodeError as exc:

@@ -67,3 +67,12 @@ def test_sfm_on_a_known_wall_registers_every_image_where_it_was(wall_run):
 def test_reconstruct_refuses_a_folder_that_is_not_a_run(tmp_path, capsys):
     assert main(["reconstruct", str(tmp_path)]) == 2
     assert "not a run directory: no run.json" in capsys.readouterr().err
+
+
+def test_wide_baseline_matching_registers_the_wall_as_well(wall_run):
+    """Affine-adapted SIFT with guided matching is an option, recorded in recon.json, and on
+    the easy wall it places the images as well as plain SIFT does."""
+    recon = PluginHost().registry("reconstructors")["colmap"].reconstruct(
+        str(wall_run), str(wall_run / "model-wide"), route="sfm", max_features=2048, wide_baseline=True, dense=False)
+    assert recon["wide_baseline"] is True and recon["registered_images"] == 4
+    assert max(im["position_error_m"] for im in recon["images"]) < 0.02

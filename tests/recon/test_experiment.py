@@ -13,3 +13,39 @@ def test_a_plan_without_pairs_is_refused_before_anything_is_rendered(tmp_path):
     with pytest.raises(PlanError, match="images no face as a valid stereo pair"):
         planned_vs_random("pit-24-tight", trials=1, seed=1, workdir=tmp_path)
     assert not (tmp_path / "planned").exists()
+
+
+def _wall_scorer(tmp_path, tau_m):
+    import numpy as np
+
+    from pvt_app.geometry.faces import FaceSet
+    from pvt_app.recon.experiment import FaceScorer
+    from pvt_app.recon.synthetic import relief_wall
+
+    wall = relief_wall(seed=0)
+    wall.export(tmp_path / "truth.ply")
+    # Two 4 m × 4 m faces on the wall (x ≤ 0 and x ≥ 0), facing −y.
+    corners = np.array([[[x0, 0, -4], [x0 + 4, 0, -4], [x0 + 4, 0, 0], [x0, 0, 0]] for x0 in (-4.0, 0.0)])
+    faces = FaceSet.from_quads(corners, np.array([[0.0, -1.0, 0.0]] * 2))
+    return wall, FaceScorer(tmp_path / "truth.ply", faces, tau_m)
+
+
+def test_the_face_criterion_reads_coverage_and_refinement_fixes_only_placement(tmp_path):
+    """τ = 2 cm. The truth surface of the right face only: the right face is reconstructed,
+    the left is not. The same points moved 6 cm (3τ) off the wall: not reconstructed as
+    placed, reconstructed after refinement — which still cannot give the left face a model."""
+    import numpy as np
+
+    from pvt_app.recon.metrics import sample_truth
+
+    wall, scorer = _wall_scorer(tmp_path, 0.02)
+    points = sample_truth(wall, 0.02).points
+    right = points[points[:, 0] > 0.0]
+    placed = scorer.score(right, 1)
+    assert placed["reconstructed"] and placed["coverage"] > 0.9 and placed["precision"] > 0.95
+    assert not scorer.score(right, 0)["reconstructed"] and not scorer.score(right, 0)["refined"]["reconstructed"]
+    shifted = right + np.array([0.0, -0.06, 0.0])
+    moved = scorer.score(shifted, 1)
+    assert not moved["reconstructed"] and moved["coverage"] < 0.5
+    assert moved["refined"]["reconstructed"] and moved["refined"]["moved_m"] > 0.03
+    assert scorer.score(np.zeros((0, 3)), 1)["refined"]["reconstructed"] is False
