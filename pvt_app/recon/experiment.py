@@ -20,7 +20,9 @@ resolution the camera gives at the planned range by eq. 4.1: τ = p_ratio × ran
 2 tan(fov_x / 2) / pixels_x, with the median range of the planned views and the width of
 the pictures taken. Each pair's matches are also triangulated from the recorded poses
 (reported under `known_poses`), which separates what the poses cost from what the matches
-give. The face's truth surface is sampled every τ. The per-face F-score is at 2τ over
+give. The face's truth surface is sampled every τ; `observable` is the share of those
+samples that both pictures of a pair frame, see unoccluded and see lit — the most the pair
+could cover, whatever the reconstruction. The per-face F-score is at 2τ over
 the face's truth samples and the model points on the face. An *SfM
 failure* is a pair for which COLMAP's mapper registers fewer than two images.
 """
@@ -89,6 +91,8 @@ class FaceScorer:
         self.truth = Truth.load(truth_path, spacing_m=tau_m)
         target, self.truth_face = self.truth.target(faces, self.band)
         self.samples = target.points
+        _, nearest = self.truth.centroid_tree().query(self.samples, workers=1)
+        self.normals = np.asarray(self.truth.mesh.face_normals)[nearest]  # of the triangle under each sample
 
     def score(self, points: np.ndarray, face: int) -> dict[str, Any]:
         """Coverage, precision and F at 2τ of `points` on `face` as the poses placed them,
@@ -102,6 +106,26 @@ class FaceScorer:
         refined.update({"moved_m": fit.moved_m, "turned_deg": fit.turned_deg})
         return {**placed, "refined": refined}
 
+    def observable(self, face: int, views: list[Any], intrinsics: tuple[int, int, float, float, float, float]) -> float:
+        """Share of `face`'s truth samples that every one of `views` (captures with centre,
+        rotation and sun) has in its frame, in clear line of sight, and lit: the most a model
+        from those pictures could cover."""
+        samples = self.samples[self.truth_face == face]
+        if len(samples) == 0:
+            return 0.0
+        normals = self.normals[self.truth_face == face]
+        seen = np.ones(len(samples), bool)
+        for view in views:
+            seen &= _seen_and_lit(self._rays(), samples, normals, view, intrinsics, self.tau)
+        return float(seen.mean())
+
+    def _rays(self) -> Any:
+        if not hasattr(self, "_intersector"):
+            from trimesh.ray.ray_pyembree import RayMeshIntersector
+
+            self._intersector = RayMeshIntersector(self.truth.mesh)
+        return self._intersector
+
     def _score(self, points: np.ndarray, face: int) -> dict[str, Any]:
         d = 2 * self.tau
         on_face = points[assign_to_faces(points, self.faces, self.band) == face]
@@ -112,6 +136,33 @@ class FaceScorer:
         precision = float(np.mean(to_truth <= d)) if len(on_face) else 0.0
         return {"points_on_face": int(len(on_face)), "coverage": coverage, "precision": precision,
                 "f_score": f_score(precision, coverage), "reconstructed": coverage >= 0.5}
+
+
+def _seen_and_lit(rays: Any, samples: np.ndarray, normals: np.ndarray, view: Any,
+                  intrinsics: tuple[int, int, float, float, float, float], tau: float) -> np.ndarray:
+    """Mask [N]: truth samples [N, 3] (surface normals [N, 3], either winding) inside the
+    picture of `view`, with nothing nearer on the line of sight (3τ of slack for the
+    samples' relief), and lit: the sun on the camera's side of the surface and no shadow."""
+    width, height, fx, fy, cx, cy = intrinsics
+    cam = (samples - view.center) @ view.rotation
+    ahead = cam[:, 2] > 0
+    z = np.where(ahead, cam[:, 2], 1.0)
+    u, v = fx * cam[:, 0] / z + cx, fy * cam[:, 1] / z + cy
+    inside = ahead & (u >= 0) & (u < width) & (v >= 0) & (v < height)
+    ray = samples - view.center
+    distance = np.linalg.norm(ray, axis=1)
+    hits, index, _ = rays.intersects_location(np.repeat(view.center[None], len(samples), axis=0),
+                                              ray / distance[:, None], multiple_hits=False)
+    first = np.full(len(samples), np.inf)
+    first[index] = np.linalg.norm(hits - view.center, axis=1)
+    clear = first >= distance - 3 * tau
+    if view.sun is None:
+        return inside & clear
+    sun = np.asarray(view.sun, float)
+    toward_camera = normals * np.sign(np.sum(normals * (view.center - samples), axis=1))[:, None]
+    facing = toward_camera @ sun > 0
+    shadowed = rays.intersects_any(samples + 2 * tau * sun, np.repeat(sun[None], len(samples), axis=0))
+    return inside & clear & facing & ~shadowed
 
 
 def _reconstruct_pair(run_dir: Path, images: list[str], out: Path, max_features: int) -> dict[str, Any]:
@@ -217,6 +268,9 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
     flat = [(face, t, pos) for face in sorted(draws) for pair in draws[face] for (t, pos) in pair]
     random_names = render_random_views(world, inst, result.plan, result.score, seed, size, flat,
                                        work / "random", progress)
+    planned_capture = {c.image: c for c in run.captures}
+    random_capture = {c.image: c for c in load_run(work / "random").captures}
+    intrinsics = run.intrinsics()
     rows = []
     for i, face in enumerate(sorted(pairs)):
         names = [image_of[(k, face)] for k in pairs[face] if (k, face) in image_of]
@@ -224,6 +278,7 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
             continue
         model_dir = work / "models" / f"planned_f{face:03d}"
         planned = _outcome(_reconstruct_pair(run.root, names, model_dir, max_features), scorer, model_dir, face)
+        planned["observable"] = scorer.observable(face, [planned_capture[n] for n in names], intrinsics)
         say(f"face {face} planned: sfm {planned['sfm']}, coverage {planned['coverage']:.2f}")
         randoms = []
         for trial in range(trials):
@@ -231,6 +286,8 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
             model_dir = work / "models" / f"random_f{face:03d}_t{trial:02d}"
             outcome = _outcome(_reconstruct_pair(work / "random", random_names[k:k + 2], model_dir, max_features),
                                scorer, model_dir, face)
+            outcome["observable"] = scorer.observable(face, [random_capture[n] for n in random_names[k:k + 2]],
+                                                      intrinsics)
             (t1, p1), (t2, p2) = draws[face][trial]
             randoms.append({"trial": trial, "nodes": [[t1, p1], [t2, p2]], **outcome})
             say(f"face {face} random {trial}: sfm {outcome['sfm']}, coverage {outcome['coverage']:.2f}")
@@ -269,6 +326,7 @@ def _totals(outcomes: list[dict[str, Any]]) -> dict[str, Any]:
     return {
         "pairs": len(outcomes), "faces_targeted": len(outcomes),
         "sfm_failures": sum(not o["sfm"] for o in outcomes),
+        "mean_observable": float(np.mean([o.get("observable", np.nan) for o in outcomes])) if outcomes else 0.0,
         **_summary(outcomes), "refined": _summary([o["refined"] for o in outcomes]),
         "known_poses": {**_summary(known), "refined": _summary([k["refined"] for k in known])},
     }
@@ -281,7 +339,8 @@ def experiment_text(result: dict[str, Any]) -> str:
              f"τ {result['tau_m']:.4g} m", result["criterion"], "",
              "reconstructed as placed by the SfM poses / after rigid refinement onto the truth "
              "[the same with the recorded poses]",
-             f"{'face':>4}  {'planned':<24} {'F':>4}  {'random: no SfM':>14} {'reconstructed':>20} {'mean F':>11}"]
+             f"{'face':>4}  {'planned':<24} {'F':>4} {'obs.':>5}  {'random: no SfM':>14} {'reconstructed':>20} "
+             f"{'mean F':>11} {'obs.':>5}"]
     yes = {True: "yes", False: "no"}
     for row in result["faces"]:
         p, r, kp = row["planned"], row["random"], row["planned"]["known_poses"]
@@ -293,7 +352,9 @@ def experiment_text(result: dict[str, Any]) -> str:
                   f"[{sum(t['known_poses']['reconstructed'] for t in r)}/"
                   f"{sum(t['known_poses']['refined']['reconstructed'] for t in r)}]")
         mean_f = f"{np.mean([t['f_score'] for t in r]):.2f} [{np.mean([t['known_poses']['f_score'] for t in r]):.2f}]"
-        lines.append(f"{row['face']:>4}  {state:<24} {p['f_score']:>4.2f}  {no_sfm:>14} {counts:>20} {mean_f:>11}")
+        obs = np.mean([t.get("observable", np.nan) for t in r])
+        lines.append(f"{row['face']:>4}  {state:<24} {p['f_score']:>4.2f} {p.get('observable', np.nan):>5.2f}  "
+                     f"{no_sfm:>14} {counts:>20} {mean_f:>11} {obs:>5.2f}")
     for label in ("planned", "random"):
         t = result[label]
         k = t["known_poses"]
@@ -301,7 +362,8 @@ def experiment_text(result: dict[str, Any]) -> str:
                      f"{t['faces_targeted']} reconstructed [{k['faces_reconstructed']}/"
                      f"{k['refined']['faces_reconstructed']}], {t['sfm_failures']} SfM failures, mean F "
                      f"{t['mean_f_score']:.2f}/{t['refined']['mean_f_score']:.2f} [{k['mean_f_score']:.2f}], mean "
-                     f"points on the face {t['mean_points_on_face']:.0f} [{k['mean_points_on_face']:.0f}]")
+                     f"points on the face {t['mean_points_on_face']:.0f} [{k['mean_points_on_face']:.0f}], mean "
+                     f"observable {t['mean_observable']:.2f}")
     w = result["whole_trajectory"]
     done = sum(f["reconstructed"] for f in w["faces"].values())
     refined = sum(f["refined"]["reconstructed"] for f in w["faces"].values())

@@ -21,7 +21,8 @@ from pvt_app.errors import InputError
 class Capture:
     """One picture: image path relative to the run, stop index, face aimed at, camera
     centre [3] (site m) and camera-to-world rotation [3, 3] (camera x right, y down, z
-    forward, as COLMAP), mission time (s)."""
+    forward, as COLMAP), mission time (s), and the unit vector toward the sun [3] when the
+    log records it."""
 
     image: str
     stop: int
@@ -29,6 +30,7 @@ class Capture:
     center: np.ndarray
     rotation: np.ndarray
     t_s: float
+    sun: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -83,7 +85,8 @@ def _capture(root: Path, event: dict[str, Any]) -> Capture:
     try:
         return Capture(str(event["image"]), int(event.get("stop", -1)), int(event.get("face", -1)),
                        np.asarray(event["center"], float).reshape(3),
-                       np.asarray(event["R_cam_to_world"], float).reshape(3, 3), float(event.get("t_s", 0.0)))
+                       np.asarray(event["R_cam_to_world"], float).reshape(3, 3), float(event.get("t_s", 0.0)),
+                       None if event.get("sun") is None else np.asarray(event["sun"], float).reshape(3))
     except (KeyError, ValueError, TypeError) as exc:
         raise InputError(str(root / "capture.jsonl"), f"stop {event.get('stop')}", "a capture needs image, "
                          f"center [3] and R_cam_to_world [3×3] ({exc!r})") from None

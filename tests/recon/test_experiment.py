@@ -49,3 +49,28 @@ def test_the_face_criterion_reads_coverage_and_refinement_fixes_only_placement(t
     assert not moved["reconstructed"] and moved["coverage"] < 0.5
     assert moved["refined"]["reconstructed"] and moved["refined"]["moved_m"] > 0.03
     assert scorer.score(np.zeros((0, 3)), 1)["refined"]["reconstructed"] is False
+
+
+def test_observable_share_needs_the_face_framed_unoccluded_and_lit(tmp_path):
+    """A camera 8 m in front of the wall, looking at the right face: framed and lit from the
+    front, most of it observable; the sun behind the wall, none; looking away, none."""
+    import numpy as np
+
+    from pvt_app.recon.runfile import Capture
+    from pvt_app.recon.synthetic import look_at
+
+    _, scorer = _wall_scorer(tmp_path, 0.05)
+    center = np.array([2.0, -8.0, -2.0])
+    rotation = look_at(center, np.array([2.0, 0.0, -2.0]))
+    intrinsics = (640, 480, 500.0, 500.0, 320.0, 240.0)
+    front = np.array([0.0, -1.0, 0.5]) / np.linalg.norm([0.0, -1.0, 0.5])
+
+    def view(sun, rot=rotation):
+        return Capture("x.png", 0, 1, center, rot, 0.0, sun)
+
+    assert scorer.observable(1, [view(front)], intrinsics) > 0.8
+    assert scorer.observable(1, [view(-front)], intrinsics) == 0.0
+    away = look_at(center, np.array([2.0, -16.0, -2.0]))
+    assert scorer.observable(1, [view(front, away)], intrinsics) == 0.0
+    # the left face is mostly outside this camera's 65° field of view
+    assert scorer.observable(0, [view(front)], intrinsics) < scorer.observable(1, [view(front)], intrinsics)
