@@ -212,8 +212,9 @@ def _finish(run: Run, captures: list[Capture], model: Any, out: Path, route: str
     if len(poses) < 2:
         write_points_ply(out / "points.ply", np.zeros((0, 3)))
         write_points_ply(out / "sparse.ply", np.zeros((0, 3)))
-        return {**base, "status": "no model", "registered_images": len(poses), "points": 0, "sparse_points": 0,
-                "images": [], "alignment": None, "dense_pairs": [], "dense_seconds": 0.0}
+        return {**base, "status": "no model", "problem": "fewer than two images registered",
+                "registered_images": len(poses), "points": 0, "sparse_points": 0, "images": [], "alignment": None,
+                "dense_pairs": [], "dense_seconds": 0.0}
     by_name = {c.image: c for c in captures}
     names = sorted(poses)
     src_c = np.array([poses[n][0] for n in names])
@@ -238,8 +239,9 @@ def _finish(run: Run, captures: list[Capture], model: Any, out: Path, route: str
         write_points_ply(out / "points.ply", sparse, colors)
         points = sparse
     pos, ang = pose_errors(sim, src_c, src_r, tgt_c, tgt_r)
+    status, problem = model_status(len(sparse), tgt_c)
     return {
-        **base, "status": "ok", "registered_images": len(names), "points": int(len(points)),
+        **base, "status": status, "problem": problem, "registered_images": len(names), "points": int(len(points)),
         "sparse_points": int(len(sparse)), "dense_pairs": pairs, "dense_seconds": dense_s,
         "images": [{"image": n, "position_error_m": float(p), "orientation_error_deg": float(a), "inlier": bool(i)}
                    for n, p, a, i in zip(names, pos, ang, inliers)],
@@ -247,6 +249,16 @@ def _finish(run: Run, captures: list[Capture], model: Any, out: Path, route: str
                       "residual_m": float(np.sqrt(np.mean(pos[inliers] ** 2))),
                       "residual_deg": float(np.sqrt(np.mean(ang[inliers] ** 2)))},
     }
+
+
+def model_status(points: int, centers: np.ndarray) -> tuple[str, str | None]:
+    """`ok`, or `no points` and why, for a model of `points` sparse points whose registered
+    images were recorded at `centers` [N, 3]."""
+    if points > 0:
+        return "ok", None
+    if float(np.ptp(centers, axis=0).max()) < 1e-6:
+        return "no points", "the registered images were all taken from one place: no baseline, nothing to triangulate"
+    return "no points", "no point could be triangulated from the registered images"
 
 
 def _dense(run: Run, model: Any, num_threads: int, stride: int) -> tuple[np.ndarray, list[dict[str, Any]]]:

@@ -53,8 +53,8 @@ def reconstruction_text(result: dict[str, Any], out_dir: str) -> str:
         worst = max(result["images"], key=lambda im: im["position_error_m"])
         lines.append(f"worst image {worst['image']}: {worst['position_error_m']:.3f} m, "
                      f"{worst['orientation_error_deg']:.2f}°")
-    else:
-        lines.append("no model: fewer than two images registered")
+    if result.get("problem"):
+        lines.append(f"no model: {result['problem']}")
     pairs = result.get("dense_pairs", [])
     if pairs:
         used = sum(1 for p in pairs if p["points"])

@@ -24,7 +24,8 @@ give. The face's truth surface is sampled every τ; `observable` is the share of
 samples that both pictures of a pair frame, see unoccluded and see lit — the most the pair
 could cover, whatever the reconstruction. The per-face F-score is at 2τ over
 the face's truth samples and the model points on the face. An *SfM
-failure* is a pair for which COLMAP's mapper registers fewer than two images.
+failure* is a pair for which COLMAP's mapper registers fewer than two images or
+triangulates no point (two pictures from one place register but give no model).
 """
 
 from __future__ import annotations
@@ -175,7 +176,7 @@ def _reconstruct_pair(run_dir: Path, images: list[str], out: Path, max_features:
 def _outcome(recon: dict[str, Any], scorer: FaceScorer, model_dir: Path, face: int) -> dict[str, Any]:
     """The SfM model's result (`sfm`, `registered`, coverage, F, `reconstructed`) and, under
     `known_poses`, the same matches triangulated from the recorded poses."""
-    sfm_ok = recon["registered_images"] >= 2
+    sfm_ok = recon["status"] == "ok"  # two or more images registered, and points triangulated
     points = read_points_ply(model_dir / "points.ply") if sfm_ok else np.zeros((0, 3))
     scored = scorer.score(points, face)
     errors = [im["position_error_m"] for im in recon.get("images", [])]

@@ -76,3 +76,15 @@ def test_wide_baseline_matching_registers_the_wall_as_well(wall_run):
         str(wall_run), str(wall_run / "model-wide"), route="sfm", max_features=2048, wide_baseline=True, dense=False)
     assert recon["wide_baseline"] is True and recon["registered_images"] == 4
     assert max(im["position_error_m"] for im in recon["images"]) < 0.02
+
+
+def test_registered_images_without_points_are_no_model():
+    """COLMAP can register pictures taken from one place (a pure turn) and triangulate
+    nothing; that is reported as no model, with the reason."""
+    import numpy as np
+    from pvt_recon_colmap.pipeline import model_status
+
+    assert model_status(12, np.zeros((2, 3))) == ("ok", None)
+    status, why = model_status(0, np.array([[43.1, -24.9, 1.5]] * 3))
+    assert status == "no points" and "one place" in why
+    assert "no point could be triangulated" in model_status(0, np.array([[0.0, 0, 0], [1.0, 0, 0]]))[1]
