@@ -35,24 +35,29 @@ class Option:
     choices: tuple[str, ...] | None = None
 
 
+#: A plugin's own pydantic config model: the host validates the site's mapping with `config`
+#: and passes that instance back, so `build`/`directions` take the plugin's subclass.
+ConfigT = TypeVar("ConfigT", bound=BaseModel)
+
+
 @runtime_checkable
-class CoarseModelPlugin(Protocol):
+class CoarseModelPlugin(Protocol[ConfigT]):
     name: str
     #: pydantic model (extra="forbid") for the site file's `coarse_model` mapping.
-    config: type[BaseModel]
+    config: type[ConfigT]
 
-    def build(self, config: BaseModel, loaded: LoadedSite) -> CoarseModel:
+    def build(self, config: ConfigT, loaded: LoadedSite) -> CoarseModel:
         """Faces, mesh and footprint in site ENU metres. `loaded.site` is the validated
         site; `loaded.base_dir` resolves relative file names."""
         ...
 
 
 @runtime_checkable
-class SunModelPlugin(Protocol):
+class SunModelPlugin(Protocol[ConfigT]):
     name: str
-    config: type[BaseModel]
+    config: type[ConfigT]
 
-    def directions(self, config: BaseModel, site: Site, times_s: np.ndarray) -> np.ndarray:
+    def directions(self, config: ConfigT, site: Site, times_s: np.ndarray) -> np.ndarray:
         """Unit vectors toward the sun in site ENU, [N, 3], at mission times `times_s` [N]."""
         ...
 
@@ -74,7 +79,11 @@ class PlanRequest:
 class PlannerPlugin(Protocol):
     name: str
     description: str
-    options: tuple[Option, ...]
+
+    @property
+    def options(self) -> tuple[Option, ...]:
+        """The planner's settings (read by the host; a plain class attribute will do)."""
+        ...
 
     def plan(self, instance: Instance, request: PlanRequest) -> Plan:
         """Return a plan for `instance`; it is scored by the one value function, not here."""
@@ -116,7 +125,11 @@ class RoverDriver(Protocol):
 class RoverDriverPlugin(Protocol):
     name: str
     description: str
-    options: tuple[Option, ...]
+
+    @property
+    def options(self) -> tuple[Option, ...]:
+        """The driver's settings (read by the host; a plain class attribute will do)."""
+        ...
 
     def open(self, mission: RoverMission) -> RoverDriver:
         """Start a run of `mission` (world, instance, plan, schedule, camera, seed, options)."""
@@ -127,8 +140,9 @@ class RoverDriverPlugin(Protocol):
 class ReconstructorPlugin(Protocol):
     name: str
 
-    def reconstruct(self, run_dir: str, out_dir: str) -> dict[str, Any]:
-        """Build a model from a run's images and poses; return what was written."""
+    def reconstruct(self, run_dir: str, out_dir: str, **options: Any) -> dict[str, Any]:
+        """Build a model from a run's images and poses; return what was written. `options`
+        are the command's settings (route=…, images=…); ignore the ones you do not use."""
         ...
 
 

@@ -67,7 +67,7 @@ class MeshFileModel:
     name = "mesh"
     config = MeshFileConfig
 
-    def build(  # type: ignore[override]
+    def build(
         self, config: MeshFileConfig, loaded: LoadedSite
     ) -> CoarseModel:
         mesh = load_mesh(config, loaded)

@@ -90,7 +90,7 @@ class CylinderModel:
     name = "cylinder"
     config = CylinderConfig
 
-    def build(self, config: CylinderConfig, loaded: LoadedSite) -> CoarseModel:  # type: ignore[override]
+    def build(self, config: CylinderConfig, loaded: LoadedSite) -> CoarseModel:
         grid = loaded.site.faces
         rim = circle(config.radius_m, grid.angular)
         faces, mesh = wall_faces(rim, config.depth_m, grid.vertical)
@@ -101,7 +101,7 @@ class OutlineModel:
     name = "outline"
     config = OutlineConfig
 
-    def build(self, config: OutlineConfig, loaded: LoadedSite) -> CoarseModel:  # type: ignore[override]
+    def build(self, config: OutlineConfig, loaded: LoadedSite) -> CoarseModel:
         outline = np.array(config.points_m, float)
         if signed_area(outline) < 0:
             outline = outline[::-1]

@@ -52,7 +52,7 @@ class DemModel:
     name = "dem"
     config = DemConfig
 
-    def build(self, config: DemConfig, loaded: LoadedSite) -> CoarseModel:  # type: ignore[override]
+    def build(self, config: DemConfig, loaded: LoadedSite) -> CoarseModel:
         source = str(loaded.path)
         raster = load_raster(config, loaded)
         centre = feature_centre(config, raster, loaded)

@@ -48,7 +48,7 @@ class GeoOutlineModel:
     name = "geo-outline"
     config = GeoOutlineConfig
 
-    def build(self, config: GeoOutlineConfig, loaded: LoadedSite) -> CoarseModel:  # type: ignore[override]
+    def build(self, config: GeoOutlineConfig, loaded: LoadedSite) -> CoarseModel:
         outline = site_outline(config, loaded)
         if config.depth_m is not None:
             pit = OutlineModel().build(OutlineConfig(points_m=outline.tolist(), depth_m=config.depth_m), loaded)

@@ -41,7 +41,7 @@ class AnalyticSun:
     name = "analytic"
     config = AnalyticSunConfig
 
-    def directions(self, config: AnalyticSunConfig, site: Site, times_s: np.ndarray) -> np.ndarray:  # type: ignore[override]
+    def directions(self, config: AnalyticSunConfig, site: Site, times_s: np.ndarray) -> np.ndarray:
         day = config.solar_day or SOLAR_DAY_S[site.body]
         t = np.asarray(times_s, float) + site.mission.start_after_sunrise
         return analytic_sun(site.location.lat_deg, config.declination_deg, day, t)

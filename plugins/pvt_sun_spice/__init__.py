@@ -107,7 +107,7 @@ class SpiceSun:
     name = "spice"
     config = SpiceSunConfig
 
-    def directions(self, config: SpiceSunConfig, site: Site, times_s: np.ndarray) -> np.ndarray:  # type: ignore[override]
+    def directions(self, config: SpiceSunConfig, site: Site, times_s: np.ndarray) -> np.ndarray:
         """Unit vectors toward the Sun in site ENU, [N, 3], at mission times `times_s` [N] s."""
         source = config.source
         check_site(site, source)
