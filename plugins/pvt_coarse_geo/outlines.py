@@ -133,7 +133,7 @@ def _geojson_rings(path: Path) -> list[GeoRing]:
         data = json.loads(path.read_text())
     except (OSError, ValueError) as exc:
         raise OutlineProblem(f"cannot parse {path.name} as GeoJSON ({exc})") from None
-    rings = []
+    rings: list[GeoRing] = []
     for name, geometry in _geojson_geometries(data):
         if geometry.get("type") != "Polygon":
             continue

@@ -46,11 +46,11 @@ def picked_faces(mesh: trimesh.Trimesh, face_m: float, min_points: int, samples:
             current = _random_uncovered(covered, rng)
     if not found:
         return FaceSet.from_quads(np.zeros((0, 4, 3)), np.zeros((0, 3)))
-    centroid, normal, planarity = (np.array(v) for v in zip(*found))
-    centre = onto_surface(mesh, centroid, normal, face_m / 2)
+    centroids, normals, planarities = (np.array(v) for v in zip(*found))
+    centre = onto_surface(mesh, centroids, normals, face_m / 2)
     order = _order(centre, about)
-    corners = square_corners(centre[order], normal[order], face_m)
-    return FaceSet.from_quads(corners, normal[order], planarity=planarity[order])
+    corners = square_corners(centre[order], normals[order], face_m)
+    return FaceSet.from_quads(corners, normals[order], planarity=planarities[order])
 
 
 def _plane(points: np.ndarray, tri_normals: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:

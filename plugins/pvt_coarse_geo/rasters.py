@@ -78,18 +78,19 @@ def _read_geotiff(path: Path, spacing_m: float | None, lat_deg: float, body: str
 
     try:
         with tifffile.TiffFile(path) as tif:
-            page = tif.pages[0]
+            page = tif.pages.first
             grid = page.asarray()
-            tags = {code: _TagValue(page.tags.get(code)) for code in (GEO_PIXEL_SCALE, GEO_TIEPOINT, GDAL_NODATA)}
-            tags = {code: (tag if tag.value is not None else None) for code, tag in tags.items()}
+            read = {code: _TagValue(page.tags.get(code)) for code in (GEO_PIXEL_SCALE, GEO_TIEPOINT, GDAL_NODATA)}
+            tags = {code: (tag if tag.value is not None else None) for code, tag in read.items()}
             keys = dict(getattr(page, "geotiff_tags", None) or {})
     except Exception as exc:  # noqa: BLE001 -- tifffile raises many kinds for a bad file
         raise RasterProblem(f"cannot read {path.name} as a GeoTIFF ({exc})") from None
     heights = _as_heights(grid, path)
-    if tags[GDAL_NODATA] is not None:
+    nodata, pixel_scale = tags[GDAL_NODATA], tags[GEO_PIXEL_SCALE]
+    if nodata is not None:
         with contextlib.suppress(ValueError):  # an unreadable no-data tag marks nothing
-            heights[heights == float(str(tags[GDAL_NODATA].value).strip("\x00 "))] = np.nan
-    scale = tags[GEO_PIXEL_SCALE].value if tags[GEO_PIXEL_SCALE] is not None else None
+            heights[heights == float(str(nodata.value).strip("\x00 "))] = np.nan
+    scale = pixel_scale.value if pixel_scale is not None else None
     if scale is None:
         if spacing_m is None:
             raise RasterProblem(f"{path.name} has no ModelPixelScale tag; give coarse_model.spacing_m")

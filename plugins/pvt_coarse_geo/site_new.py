@@ -131,9 +131,12 @@ def _rel(path: Path, spec: NewSite) -> str:
 
 def _header(spec: NewSite) -> list[str]:
     stamp = datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
-    what = (f"{spec.outline.name} projected {spec.depth:g} m down (a pit)" if spec.depth is not None
-            else f"{spec.outline.name} raised {spec.height:g} m (a rock or mesa)" if spec.outline is not None
-            else f"the DEM {spec.dem.name if spec.dem else ''} trimmed around the feature")
+    if spec.outline is None:
+        what = f"the DEM {spec.dem.name if spec.dem else ''} trimmed around the feature"
+    elif spec.depth is not None:
+        what = f"{spec.outline.name} projected {spec.depth:g} m down (a pit)"
+    else:
+        what = f"{spec.outline.name} raised {spec.height:g} m (a rock or mesa)"
     return [
         f"# Written by `pvt site new` at {stamp}. Every key is explained in docs/sites.md; edit freely.",
         f"# Feature: {what}, at {abs(spec.lat):g}° {'N' if spec.lat >= 0 else 'S'}, "

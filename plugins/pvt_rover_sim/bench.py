@@ -45,7 +45,7 @@ def bench_render(site: str, pixels: tuple[int, int], counts: tuple[int, ...], re
     world = build_world(load_site(site))
     truth = truth_terrain(world.model, TruthSpec.for_model(world.model, world.positions), seed)
     camera = PinholeCamera.from_fov(tuple(world.site.camera.fov_deg), pixels)
-    rows = []
+    rows: list[dict[str, Any]] = []
     for backend, workers in configs:
         clock = time.perf_counter()
         with Renderer(truth, workers=workers, backend=backend) as renderer:

@@ -33,7 +33,7 @@ from pvt_app.rover.types import (
     vec3,
 )
 from pvt_rover_sim.render import Renderer, Shading
-from pvt_rover_sim.truth import TruthSpec, TruthTerrain, truth_terrain, user_truth
+from pvt_rover_sim.truth import TruthSpec, TruthTerrain, ply_bytes, truth_terrain, user_truth
 
 FAULT_PATTERN = re.compile(r"^(drive|image)@(\d+)$")
 
@@ -115,7 +115,7 @@ class SimDriver:
             shutil.copyfile(source, run_dir / "truth.ply.tmp")
             (run_dir / "truth.ply.tmp").replace(run_dir / "truth.ply")
         else:
-            write_bytes_atomic(run_dir / "truth.ply", self.truth.mesh.export(file_type="ply"))
+            write_bytes_atomic(run_dir / "truth.ply", ply_bytes(self.truth.mesh))
 
     def describe(self) -> dict[str, Any]:
         spec = self.truth.spec

@@ -19,7 +19,7 @@ import numpy as np
 import trimesh
 
 from pvt_app.rover.camera import PinholeCamera
-from pvt_rover_sim.truth import AlbedoField, TruthTerrain
+from pvt_rover_sim.truth import Albedo, TruthTerrain
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,7 @@ class Render:
 class Scene:
     """The truth mesh with its embree intersector and albedo, in one process."""
 
-    def __init__(self, vertices: np.ndarray, faces: np.ndarray, albedo: AlbedoField, shading: Shading) -> None:
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray, albedo: Albedo, shading: Shading) -> None:
         if not trimesh.ray.has_embree:
             raise RuntimeError("embree is not available: install embreex (a hard dependency of pvt)")
         self.mesh = trimesh.Trimesh(vertices, faces, process=False)
@@ -137,7 +137,7 @@ BACKENDS = ("thread", "process")
 _WORKER_SCENE: Scene | None = None
 
 
-def _init_worker(vertices: np.ndarray, faces: np.ndarray, albedo: AlbedoField, shading: Shading) -> None:
+def _init_worker(vertices: np.ndarray, faces: np.ndarray, albedo: Albedo, shading: Shading) -> None:
     global _WORKER_SCENE
     _WORKER_SCENE = Scene(vertices, faces, albedo, shading)
 

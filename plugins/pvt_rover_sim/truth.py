@@ -17,6 +17,7 @@ import json
 import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Protocol, cast
 
 import numpy as np
 import trimesh
@@ -61,6 +62,14 @@ class TruthSpec:
         )
 
 
+class Albedo(Protocol):
+    """An albedo texture: albedo at surface points [N, 3] (site metres), [N]. One that also
+    takes a per-point pixel footprint (`footprint=` [N], metres) says so with a true
+    `band_limited` attribute, as `AlbedoField` does."""
+
+    def __call__(self, points: np.ndarray, /) -> np.ndarray: ...
+
+
 @dataclass(frozen=True)
 class AlbedoField:
     """Solid texture: albedo in [0.04, 0.96] at any point in site metres."""
@@ -87,7 +96,7 @@ class AlbedoField:
 @dataclass(frozen=True, eq=False)
 class TruthTerrain:
     mesh: trimesh.Trimesh
-    albedo: AlbedoField
+    albedo: Albedo
     spec: TruthSpec | None
     seed: int
     source: str  # "generated", "cache" or the user's file
@@ -130,7 +139,7 @@ def build_truth(model: CoarseModel, spec: TruthSpec, seed: int) -> tuple[trimesh
     if spec.ground_radius_m > 0 and model.footprint is not None:
         parts.append(_ground(model, spec, seed, hole=_is_pit(model)))
     parts.append(_boulders(rough, normals, parts[-1] if len(parts) > 1 else None, spec, seed, _is_pit(model)))
-    mesh = trimesh.util.concatenate([p for p in parts if len(p.faces)])
+    mesh = _joined([p for p in parts if len(p.faces)])
     return mesh, {"wall_rms_m": rms, "triangles": int(len(mesh.faces))}
 
 
@@ -246,7 +255,19 @@ def _boulders(rough: trimesh.Trimesh, normals: np.ndarray, ground: trimesh.Trime
         lump = 1.0 + 0.6 * fbm(v / radius, seed + 500 + k, 0.9, octaves=3)
         v = v * lump[:, None] + centre + np.array([0.0, 0.0, 0.25 * radius])
         rocks.append(trimesh.Trimesh(v, base.faces, process=False))
-    return trimesh.util.concatenate(rocks)
+    return _joined(rocks)
+
+
+def _joined(meshes: list[trimesh.Trimesh]) -> trimesh.Trimesh:
+    """One mesh of `meshes`. trimesh types `concatenate` as returning any Geometry; given
+    Trimesh parts it returns a Trimesh."""
+    return cast(trimesh.Trimesh, trimesh.util.concatenate(meshes))
+
+
+def ply_bytes(mesh: trimesh.Trimesh) -> bytes:
+    """`mesh` as binary PLY. trimesh types `export` as dict | bytes | str (it depends on the
+    format); PLY is bytes."""
+    return cast(bytes, mesh.export(file_type="ply"))
 
 
 # ---------------------------------------------------------------------------------------
@@ -277,13 +298,14 @@ def truth_terrain(model: CoarseModel, spec: TruthSpec, seed: int, use_cache: boo
     path = cache_dir() / f"{key}.ply"
     meta_path = path.with_suffix(".json")
     if use_cache and path.exists() and meta_path.exists():
-        mesh = trimesh.load(path, process=False, force="mesh")
+        # force="mesh" makes trimesh return a Trimesh (it types load() as any Geometry)
+        mesh = cast(trimesh.Trimesh, trimesh.load(path, process=False, force="mesh"))
         return TruthTerrain(mesh, albedo, spec, seed, "cache", json.loads(meta_path.read_text()))
     mesh, stats = build_truth(model, spec, seed)
     if use_cache:
         from pvt_app.fileio import write_bytes_atomic, write_json_atomic
 
-        write_bytes_atomic(path, mesh.export(file_type="ply"))
+        write_bytes_atomic(path, ply_bytes(mesh))
         write_json_atomic(meta_path, {**stats, "spec": asdict(spec), "seed": seed})
     return TruthTerrain(mesh, albedo, spec, seed, "generated", stats)
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 UP = np.array([0.0, 0.0, 1.0])
 NORTH = np.array([0.0, 1.0, 0.0])
@@ -73,7 +74,7 @@ def _pixel_directions(camera: PinholeCamera) -> np.ndarray:
     return camera._directions()
 
 
-def look_at(center: np.ndarray, target: np.ndarray) -> np.ndarray:
+def look_at(center: ArrayLike, target: ArrayLike) -> np.ndarray:
     """R_cam_to_world [3, 3] for a camera at `center` looking at `target` with no roll
     (image rows stay level). Looking straight down, image up is north."""
     forward = np.asarray(target, float) - np.asarray(center, float)
