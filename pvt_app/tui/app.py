@@ -269,7 +269,11 @@ class PvtApp(App[None]):
             return
         default = f"{world.site.name}-{slug(entry.label)}.geojson"
         self.push_screen(Prompt("Export the selected plan to (.json, .csv, .geojson, .kml; DIR.pddl)", default),
-                         lambda p: self._export(p) if p else None)
+                         self._export_answered)
+
+    def _export_answered(self, path: str | None) -> None:
+        if path:
+            self._export(path)
 
     @work(thread=True, exclusive=True, group="output")
     def _export(self, path: str) -> None:
@@ -289,7 +293,11 @@ class PvtApp(App[None]):
             self.notify("Select a plan first (3, Enter on a row).", severity="warning")
             return
         self.push_screen(Prompt("Write the Markdown report into the folder", f"report-{slug(entry.label)}"),
-                         lambda p: self._report(p) if p else None)
+                         self._report_answered)
+
+    def _report_answered(self, out_dir: str | None) -> None:
+        if out_dir:
+            self._report(out_dir)
 
     @work(thread=True, exclusive=True, group="output")
     def _report(self, out_dir: str) -> None:

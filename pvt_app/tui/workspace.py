@@ -45,7 +45,7 @@ class Workspace:
         self.step = 0
         self.run_dir: Path | None = None
         self.captures: dict[tuple[int, int], Path] = {}
-        self._timeline: tuple[int, Plan, Timeline] | None = None
+        self._timeline: tuple[int | None, Plan, Timeline] | None = None  # (selected, plan, its timeline)
 
     # -- the site -----------------------------------------------------------------------
     def set_world(self, loaded: LoadedSite, world: World, inst: Instance) -> int:
@@ -103,7 +103,7 @@ class Workspace:
         if entry is None or self.world is None or self.inst is None:
             return None
         if self._timeline is None or self._timeline[:2] != (self.selected, entry.plan):
-            self._timeline = (self.selected, entry.plan,  # type: ignore[assignment]
+            self._timeline = (self.selected, entry.plan,
                               build_timeline(self.world, self.inst, entry.plan, entry.score))
         return self._timeline[2]
 

@@ -6,6 +6,7 @@ from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical, VerticalScroll
+from textual.notifications import SeverityLevel
 from textual.widgets import DataTable, Input, Label, Select, Static
 
 from pvt_app.errors import InputError
@@ -168,7 +169,7 @@ class PlanScreen(PvtScreen):
     def _plan_finished(self, event: JobControl.PlanFinished) -> None:
         outcome = event.outcome
         if outcome.plan is None:
-            severity = "error" if outcome.status == "failed" else "warning"
+            severity: SeverityLevel = "error" if outcome.status == "failed" else "warning"
             self.notify(f"{event.label}: {outcome.message}", title=f"Planner {outcome.status}", severity=severity)
             return
         note = "" if outcome.status == "done" else outcome.message

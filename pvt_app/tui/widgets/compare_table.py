@@ -28,8 +28,9 @@ class CompareTable(DataTable):
         keep = self.cursor_row
         self.clear()
         order = list(range(len(plans)))
-        if self.sort_column:
-            order.sort(key=lambda i: _sort_value(plans[i], self.sort_column), reverse=self.sort_reverse)
+        column = self.sort_column
+        if column:
+            order.sort(key=lambda i: _sort_value(plans[i], column), reverse=self.sort_reverse)
         for i in order:
             e, s = plans[i], plans[i].score
             self.add_row("▶" if i == selected else "", e.label, f"{s.value_pct:.1f}", f"{s.expected_value_pct:.1f}",
