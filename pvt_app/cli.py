@@ -509,7 +509,11 @@ def build_parser() -> argparse.ArgumentParser:
     add("plugins", cmd_plugins, "list installed plugins by kind, and any that failed to load")
     add("schema", cmd_schema, "print the JSON Schema of OPTWIND instance files")
 
-    bench = add("bench", lambda a: (bench.print_help(), 2)[1], "benchmarks (results go in docs/benchmarks.md)")
+    def bench_help(args: argparse.Namespace) -> int:  # `pvt bench` without a benchmark
+        bench.print_help()
+        return 2
+
+    bench = add("bench", bench_help, "benchmarks (results go in docs/benchmarks.md)")
     bsub = bench.add_subparsers(dest="bench_command", metavar="BENCH")
     bw = bsub.add_parser("world", help="world-building time and ray throughput vs raw embree")
     bw.set_defaults(func=cmd_bench_world)
@@ -575,7 +579,11 @@ def build_parser() -> argparse.ArgumentParser:
     from pvt_app.suncmd import add_sun_arguments
 
     add_sun_arguments(add("sun", cmd_sun, "the sun's azimuth/elevation over a window, with sunrise and sunset"))
-    site = add("site", lambda a: (site.print_help(), 2)[1], "make site files")
+    def site_help(args: argparse.Namespace) -> int:  # `pvt site` without a site command
+        site.print_help()
+        return 2
+
+    site = add("site", site_help, "make site files")
     ssub = site.add_subparsers(dest="site_command", metavar="SITE_COMMAND")
     sn = ssub.add_parser("new", help="write a commented site file for a lat/lon outline or a DEM",
                          description="write a commented, valid site file for a feature given by a lat/lon outline "

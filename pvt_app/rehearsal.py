@@ -11,7 +11,7 @@ import json
 from dataclasses import dataclass, replace
 from datetime import UTC, datetime, timedelta
 from pathlib import Path
-from typing import Literal
+from typing import Literal, TypedDict
 
 import numpy as np
 
@@ -125,15 +125,14 @@ def _events(inst: Instance, plan: Plan, score: PlanScore) -> list[RehearsalEvent
     earned = expected = 0.0
     clock = 0.0
     for k, (stop, s) in enumerate(zip(plan.stops, score.stops)):
-        common = {"stop": k, "driven_m": s.driven_m}
         if s.position != here or s.leg_m > 0:
             events.append(RehearsalEvent("drive", clock, s.arrival_s, s.position, from_position=here,
                                          leg_m=s.leg_m, cumulative_value_pct=pct(earned),
-                                         cumulative_expected_pct=pct(expected), **common))
+                                         cumulative_expected_pct=pct(expected), stop=k, driven_m=s.driven_m))
         if s.start_s > s.arrival_s + 1e-9:
             events.append(RehearsalEvent("wait", s.arrival_s, s.start_s, s.position,
                                          cumulative_value_pct=pct(earned),
-                                         cumulative_expected_pct=pct(expected), **common))
+                                         cumulative_expected_pct=pct(expected), stop=k, driven_m=s.driven_m))
         service = inst.nodes[stop.node].service_s
         for v in s.views:
             earned += v.earned
@@ -141,11 +140,12 @@ def _events(inst: Instance, plan: Plan, score: PlanScore) -> list[RehearsalEvent
             events.append(RehearsalEvent(
                 "image", v.start_s, v.start_s + service, s.position, face=v.face, earned=v.earned,
                 expected=v.expected, outcome=v.reason if v.earned > 0 else "nothing", reason=v.reason,
-                cumulative_value_pct=pct(earned), cumulative_expected_pct=pct(expected), **common))
+                cumulative_value_pct=pct(earned), cumulative_expected_pct=pct(expected),
+                stop=k, driven_m=s.driven_m))
         if not s.views:
             events.append(RehearsalEvent("stop", s.start_s, s.depart_s, s.position,
                                          cumulative_value_pct=pct(earned),
-                                         cumulative_expected_pct=pct(expected), **common))
+                                         cumulative_expected_pct=pct(expected), stop=k, driven_m=s.driven_m))
         # The scorer's running total is the reference: pin the stop's last event to it.
         last = events[-1]
         events[-1] = _with_totals(last, s.cumulative_value_pct, s.cumulative_expected_pct)
@@ -157,11 +157,19 @@ def _with_totals(e: RehearsalEvent, value_pct: float, expected_pct: float) -> Re
     return replace(e, cumulative_value_pct=value_pct, cumulative_expected_pct=expected_pct)
 
 
+class _Totals(TypedDict):
+    """The day's totals that the closing events carry (percent of J_max, metres)."""
+
+    cumulative_value_pct: float
+    cumulative_expected_pct: float
+    driven_m: float
+
+
 def _final(inst: Instance, score: PlanScore, here: int, clock: float) -> list[RehearsalEvent]:
     out: list[RehearsalEvent] = []
     end = inst.spec.positions.end
-    totals = {"cumulative_value_pct": score.value_pct, "cumulative_expected_pct": score.expected_value_pct,
-              "driven_m": score.path_length_m}
+    totals = _Totals(cumulative_value_pct=score.value_pct, cumulative_expected_pct=score.expected_value_pct,
+                     driven_m=score.path_length_m)
     if end is not None and end != here:
         leg = float(inst.dist[here, end])
         arrive = clock + leg / inst.v_eff

@@ -98,12 +98,15 @@ def optw_instance(
 
 def _node_views(nodes: Sequence[OptwNode], *, plain: bool) -> list[list[dict[str, Any]]]:
     """Each node's views as in the file; plain OPTW: node i earns its score on face i."""
-    out = []
+    out: list[list[dict[str, Any]]] = []
     for i, (*_, views) in enumerate(nodes):
         if isinstance(views, int | float) != plain:
             expected = "a score (no faces given)" if plain else "a list of views (faces given)"
             raise TypeError(f"optw_instance: node {i}: expected {expected}, got {views!r}")
-        out.append([{"face": i, "score": float(views)}] if plain else [dict(v) for v in views])
+        if isinstance(views, int | float):  # plain, as checked
+            out.append([{"face": i, "score": float(views)}])
+        else:
+            out.append([dict(v) for v in views])
     return out
 
 

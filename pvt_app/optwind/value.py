@@ -177,7 +177,7 @@ def _faces_with_valid_view(inst: Instance) -> np.ndarray:
                 mask[v.face] = True
         return mask
     abs_ = absolute_ratings(inst)
-    return abs_.view_ok.any(axis=0) & abs_.sun_ok.any(axis=0)
+    return np.logical_and(abs_.view_ok.any(axis=0), abs_.sun_ok.any(axis=0))
 
 
 @lru_cache(maxsize=16)

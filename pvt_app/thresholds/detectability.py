@@ -39,7 +39,8 @@ class DetectabilityFit:
 
     def __call__(self, view_deg: np.ndarray, illum_deg: np.ndarray) -> np.ndarray:
         v, i = np.asarray(view_deg, float) / _SCALE, np.asarray(illum_deg, float) / _SCALE
-        return sum(c * v**a * i**b for c, (a, b) in zip(self.coefficients, _TERMS))
+        terms = (c * v**a * i**b for c, (a, b) in zip(self.coefficients, _TERMS))
+        return sum(terms, start=np.zeros(np.broadcast(v, i).shape))
 
     def to_json(self) -> dict[str, object]:
         return {"format": "pvt-detectability/1", "surface": "poly33 in (view/90, illum/90)",

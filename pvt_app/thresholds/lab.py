@@ -241,7 +241,8 @@ def _picture(shot, camera, center, rot, grid: LabGrid, view: float, illum: float
 
 def lab_pairs(pictures: list[Picture], mixed: int, seed: int) -> list[tuple[int, int]]:
     """Pairs (i < j) to match: all that share a view or a sun, plus `mixed` others at random."""
-    shared, other = [], []
+    shared: list[tuple[int, int]] = []
+    other: list[tuple[int, int]] = []
     for i in range(len(pictures)):
         for j in range(i + 1, len(pictures)):
             a, b = pictures[i], pictures[j]

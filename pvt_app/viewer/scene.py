@@ -69,7 +69,7 @@ class _Server:
         lines = self._read_announcement()
         self.zmq_url, self.web_url = lines["zmq_url"], lines["web_url"]
         self._zmq = zmq
-        self._context = zmq.Context.instance()
+        self._context: zmq.Context[zmq.Socket[bytes]] = zmq.Context.instance()
         self._lock = threading.Lock()
         self._connect()
 
@@ -409,7 +409,7 @@ def _column_major(m: np.ndarray) -> list[float]:
     return [float(x) for x in np.asarray(m, float).T.ravel()]
 
 
-_TYPES = {"Float32Array": np.float32, "Uint32Array": np.uint32, "Uint8Array": np.uint8,
+_TYPES: dict[str, type[np.generic]] = {"Float32Array": np.float32, "Uint32Array": np.uint32, "Uint8Array": np.uint8,
           "Uint16Array": np.uint16, "Int32Array": np.int32}
 
 
@@ -417,7 +417,8 @@ def _decode(obj: Any) -> Any:
     """umsgpack output with meshcat's typed buffers turned into numpy arrays [N, itemSize]."""
     if isinstance(obj, dict):
         if "itemSize" in obj and "array" in obj and obj.get("type") in _TYPES:
-            data = getattr(obj["array"], "data", obj["array"])
+            array = obj["array"]  # a umsgpack Ext (its bytes in .data), or bytes
+            data: bytes = array.data if hasattr(array, "data") else array
             return np.frombuffer(data, _TYPES[obj["type"]]).reshape(-1, obj["itemSize"])
         return {k: _decode(v) for k, v in obj.items()}
     if isinstance(obj, list):

@@ -37,6 +37,7 @@ def _loopback_bridge():  # type: ignore[no-untyped-def]
     import tornado.httpserver
     import tornado.ioloop
     import tornado.netutil
+    import tornado.websocket
     import zmq
     from meshcat.servers.tree import SceneTree
     from meshcat.servers.zmqserver import ZMQWebSocketBridge
@@ -46,7 +47,7 @@ def _loopback_bridge():  # type: ignore[no-untyped-def]
 
         def __init__(self) -> None:  # deliberately not calling the parent: it binds 0.0.0.0
             self.host = HOST
-            self.websocket_pool = set()
+            self.websocket_pool: set[tornado.websocket.WebSocketHandler] = set()
             self.app = self.make_app()
             self.ioloop = tornado.ioloop.IOLoop.current()
             self.zmq_socket, self.zmq_stream, _ = self.setup_zmq(f"tcp://{HOST}:*")

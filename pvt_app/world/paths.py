@@ -62,8 +62,8 @@ def path_graph(points: np.ndarray, keep_out: np.ndarray | list[np.ndarray] | Non
     xy = points[:, :2]
     polygons = [] if keep_out is None else [keep_out] if isinstance(keep_out, np.ndarray) else list(keep_out)
     nodes = np.vstack([xy, *(poly * 1.0 + _corner_push(poly) for poly in polygons)])
-    for i, p in enumerate(nodes):
-        g.add_node(i, xy=tuple(p))
+    for node, p in enumerate(nodes):
+        g.add_node(node, xy=tuple(p))
     i, j = np.triu_indices(len(nodes), k=1)
     ok = np.ones(len(i), bool)
     for poly in polygons:

@@ -34,7 +34,7 @@ def leg_points(world: World, a: int, b: int) -> np.ndarray:
 
 def path_segments(world: World, stops: list[int]) -> np.ndarray:
     """Segments [S, 2, 3] of the legs between consecutive positions in `stops`."""
-    segs = []
+    segs: list[np.ndarray] = []
     for a, b in zip(stops, stops[1:]):
         pts = leg_points(world, int(a), int(b))
         segs.extend(np.stack([pts[:-1], pts[1:]], axis=1))

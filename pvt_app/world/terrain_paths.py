@@ -68,8 +68,9 @@ def _samples_near(terrain: Terrain, xy: np.ndarray) -> np.ndarray:
     rows, cols = terrain.shape
     s = terrain.spacing_m
     c, r = (xy[0] - terrain.x0) / s, (terrain.y0 - xy[1]) / s
-    rr, cc = np.meshgrid(np.arange(math.floor(r) - 1, math.floor(r) + 3), np.arange(math.floor(c) - 1, math.floor(c) + 3))
-    rr, cc = rr.ravel(), cc.ravel()
+    grid_r, grid_c = np.meshgrid(np.arange(math.floor(r) - 1, math.floor(r) + 3),
+                                 np.arange(math.floor(c) - 1, math.floor(c) + 3))
+    rr, cc = grid_r.ravel(), grid_c.ravel()
     ok = (rr >= 0) & (rr < rows) & (cc >= 0) & (cc < cols) & (np.hypot(rr - r, cc - c) <= 1.5)
     return rr[ok] * cols + cc[ok]
 
