@@ -579,6 +579,7 @@ def build_parser() -> argparse.ArgumentParser:
     from pvt_app.suncmd import add_sun_arguments
 
     add_sun_arguments(add("sun", cmd_sun, "the sun's azimuth/elevation over a window, with sunrise and sunset"))
+
     def site_help(args: argparse.Namespace) -> int:  # `pvt site` without a site command
         site.print_help()
         return 2
