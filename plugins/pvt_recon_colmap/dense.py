@@ -82,10 +82,7 @@ def rectify(first: PosedImage, second: PosedImage, K: np.ndarray) -> Rectified:
     first becomes the left image (the rectified x axis points from it to the second)."""
     import cv2
 
-    images = [cv2.imread(str(p.path), cv2.IMREAD_GRAYSCALE) for p in (first, second)]
-    for posed, image in zip((first, second), images):
-        if image is None:
-            raise ValueError(f"{posed.path}: not an image OpenCV can read")
+    images = [_read_grey(p.path) for p in (first, second)]
     baseline = second.center - first.center
     length = float(np.linalg.norm(baseline))
     if length < 1e-9:
@@ -114,6 +111,15 @@ def rectify(first: PosedImage, second: PosedImage, K: np.ndarray) -> Rectified:
         masks.append(cv2.warpPerspective(full, H, (width, height), flags=cv2.INTER_NEAREST) > 0)
     return Rectified(warped[0], warped[1], masks[0], masks[1], world_from_rect, first.center, length, f,
                      (float(cx[0]), float(cx[1])), float(cy))
+
+
+def _read_grey(path: Path) -> np.ndarray:
+    import cv2
+
+    image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    if image is None:
+        raise ValueError(f"{path}: not an image OpenCV can read")
+    return np.asarray(image)
 
 
 def disparity_range(rect: Rectified, sparse_points: np.ndarray) -> tuple[int, int] | None:
@@ -146,7 +152,7 @@ def match_pair(rect: Rectified, sparse_points: np.ndarray, num_threads: int = 2)
     low, span = search
     cv2.setNumThreads(num_threads)
     channels = 1
-    sgbm = cv2.StereoSGBM_create(
+    sgbm = cv2.StereoSGBM.create(
         minDisparity=low, numDisparities=span, blockSize=BLOCK_SIZE,
         P1=8 * channels * BLOCK_SIZE**2, P2=32 * channels * BLOCK_SIZE**2,
         disp12MaxDiff=1, uniquenessRatio=15, speckleWindowSize=200, speckleRange=2,

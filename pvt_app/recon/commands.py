@@ -147,7 +147,11 @@ def add_recon_commands(add: AddCommand, bench: argparse._SubParsersAction) -> No
     sp.add_argument("--json", action="store_true")
     sp.add_argument("-o", "--output", help="also write the JSON here")
 
-    ex = add("experiment", lambda a: (ex.print_help(), 2)[1], "experiments of the thesis (§7.2)")
+    def experiment_help(_args: argparse.Namespace) -> int:
+        ex.print_help()
+        return 2
+
+    ex = add("experiment", experiment_help, "experiments of the thesis (§7.2)")
     exsub = ex.add_subparsers(dest="experiment", metavar="EXPERIMENT")
     sp = exsub.add_parser("planned-vs-random", help="thesis §7.2: each face's planned pair vs random pairs")
     sp.set_defaults(func=cmd_experiment)

@@ -93,7 +93,8 @@ class FaceScorer:
         target, self.truth_face = self.truth.target(faces, self.band)
         self.samples = target.points
         _, nearest = self.truth.centroid_tree().query(self.samples, workers=1)
-        self.normals = np.asarray(self.truth.mesh.face_normals)[nearest]  # of the triangle under each sample
+        mesh: Any = self.truth.mesh
+        self.normals = np.asarray(mesh.face_normals)[nearest]  # of the triangle under each sample
 
     def score(self, points: np.ndarray, face: int) -> dict[str, Any]:
         """Coverage, precision and F at 2τ of `points` on `face` as the poses placed them,
@@ -272,7 +273,7 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
     planned_capture = {c.image: c for c in run.captures}
     random_capture = {c.image: c for c in load_run(work / "random").captures}
     intrinsics = run.intrinsics()
-    rows = []
+    rows: list[dict[str, Any]] = []
     for i, face in enumerate(sorted(pairs)):
         names = [image_of[(k, face)] for k in pairs[face] if (k, face) in image_of]
         if len(names) < 2:  # the rover lost one of the planned pictures: no planned pair to test
