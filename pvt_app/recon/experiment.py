@@ -21,8 +21,9 @@ resolution the camera gives at the planned range by eq. 4.1: τ = p_ratio × ran
 the pictures taken. Each pair's matches are also triangulated from the recorded poses
 (reported under `known_poses`), which separates what the poses cost from what the matches
 give. The face's truth surface is sampled every τ; `observable` is the share of those
-samples that both pictures of a pair frame, see unoccluded and see lit — the most the pair
-could cover, whatever the reconstruction. The per-face F-score is at 2τ over
+samples that both pictures of a pair frame, see unoccluded and see directly lit — a guide
+to what the pair offered (coverage can pass it a little: shadow under ambient light can
+still be matched, and a sample counts when a point is within 2τ of it). The per-face F-score is at 2τ over
 the face's truth samples and the model points on the face. An *SfM
 failure* is a pair for which COLMAP's mapper registers fewer than two images or
 triangulates no point (two pictures from one place register but give no model).
@@ -110,8 +111,8 @@ class FaceScorer:
 
     def observable(self, face: int, views: list[Any], intrinsics: tuple[int, int, float, float, float, float]) -> float:
         """Share of `face`'s truth samples that every one of `views` (captures with centre,
-        rotation and sun) has in its frame, in clear line of sight, and lit: the most a model
-        from those pictures could cover."""
+        rotation and sun) has in its frame, in clear line of sight, and directly lit: what
+        those pictures offer of the face."""
         samples = self.samples[self.truth_face == face]
         if len(samples) == 0:
             return 0.0
