@@ -74,3 +74,24 @@ def test_observable_share_needs_the_face_framed_unoccluded_and_lit(tmp_path):
     assert scorer.observable(1, [view(front, away)], intrinsics) == 0.0
     # the left face is mostly outside this camera's 65° field of view
     assert scorer.observable(0, [view(front)], intrinsics) < scorer.observable(1, [view(front)], intrinsics)
+
+
+def test_the_experiment_json_has_the_issue_fields_and_adds_up(tmp_path):
+    """The whole experiment at toy size (simple-pit, 160×120 pictures, one trial per face):
+    the machine-readable fields the issue names are there and the counts are consistent."""
+    result = planned_vs_random("simple-pit", trials=1, seed=1, pixels="160x120", workdir=tmp_path)
+    for key in ("planned", "random", "trials", "seed", "seconds"):
+        assert key in result
+    targeted = result["planned"]["faces_targeted"]
+    assert targeted == len(result["faces"]) == 5  # simple-pit's plan pairs five faces
+    assert result["random"]["faces_targeted"] == targeted * result["trials"]
+    for label in ("planned", "random"):
+        totals = result[label]
+        for key in ("faces_targeted", "faces_reconstructed", "sfm_failures", "mean_f_score"):
+            assert key in totals
+        assert 0 <= totals["faces_reconstructed"] <= totals["faces_targeted"]
+        assert 0 <= totals["sfm_failures"] <= totals["pairs"]
+        assert 0.0 <= totals["mean_f_score"] <= 1.0
+    row = result["faces"][0]
+    assert len(row["planned_views"]) == 2 and len(row["random"]) == 1
+    assert (tmp_path / "planned" / "run.json").is_file() and (tmp_path / "models" / "whole" / "recon.json").is_file()
