@@ -449,9 +449,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="pvt", description="Planned-view-trajectory mission planner.")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 
-    def add(name: str, fn: Callable[[argparse.Namespace], int], help: str) -> argparse.ArgumentParser:
+    def add(name: str, fn: Callable[[argparse.Namespace], int] | None, help: str) -> argparse.ArgumentParser:
+        """A command; `fn=None` makes a group whose bare use prints its help and exits 2."""
         sp = sub.add_parser(name, help=help, description=help)
-        sp.set_defaults(func=fn)
+        sp.set_defaults(func=fn or (lambda _args: _print_help(sp)))
         return sp
 
     sp = add("demo", cmd_demo, "build the default site's world, plan it and score the plan")
@@ -509,11 +510,7 @@ def build_parser() -> argparse.ArgumentParser:
     add("plugins", cmd_plugins, "list installed plugins by kind, and any that failed to load")
     add("schema", cmd_schema, "print the JSON Schema of OPTWIND instance files")
 
-    def bench_help(args: argparse.Namespace) -> int:  # `pvt bench` without a benchmark
-        bench.print_help()
-        return 2
-
-    bench = add("bench", bench_help, "benchmarks (results go in docs/benchmarks.md)")
+    bench = add("bench", None, "benchmarks (results go in docs/benchmarks.md)")
     bsub = bench.add_subparsers(dest="bench_command", metavar="BENCH")
     bw = bsub.add_parser("world", help="world-building time and ray throughput vs raw embree")
     bw.set_defaults(func=cmd_bench_world)
@@ -580,11 +577,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_sun_arguments(add("sun", cmd_sun, "the sun's azimuth/elevation over a window, with sunrise and sunset"))
 
-    def site_help(args: argparse.Namespace) -> int:  # `pvt site` without a site command
-        site.print_help()
-        return 2
-
-    site = add("site", site_help, "make site files")
+    site = add("site", None, "make site files")
     ssub = site.add_subparsers(dest="site_command", metavar="SITE_COMMAND")
     sn = ssub.add_parser("new", help="write a commented site file for a lat/lon outline or a DEM",
                          description="write a commented, valid site file for a feature given by a lat/lon outline "
@@ -628,6 +621,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_recon_commands(add, bsub)
     return p
+
+
+def _print_help(parser: argparse.ArgumentParser) -> int:
+    """`pvt GROUP` without its subcommand: the group's help, exit 2."""
+    parser.print_help()
+    return 2
 
 
 def main(argv: Sequence[str] | None = None) -> int:

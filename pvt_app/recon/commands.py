@@ -12,7 +12,8 @@ from typing import Any
 from pvt_app.errors import InputError
 from pvt_app.output import emit_result
 
-AddCommand = Callable[[str, Callable[[argparse.Namespace], int], str], argparse.ArgumentParser]
+#: `add(name, handler, help)` of `pvt_app.cli.build_parser`; handler None: a command group.
+AddCommand = Callable[[str, Callable[[argparse.Namespace], int] | None, str], argparse.ArgumentParser]
 
 
 def parse_thresholds(text: str, source: str = "--thresholds") -> tuple[float, ...]:
@@ -147,11 +148,7 @@ def add_recon_commands(add: AddCommand, bench: argparse._SubParsersAction) -> No
     sp.add_argument("--json", action="store_true")
     sp.add_argument("-o", "--output", help="also write the JSON here")
 
-    def experiment_help(_args: argparse.Namespace) -> int:
-        ex.print_help()
-        return 2
-
-    ex = add("experiment", experiment_help, "experiments of the thesis (§7.2)")
+    ex = add("experiment", None, "experiments of the thesis (§7.2)")
     exsub = ex.add_subparsers(dest="experiment", metavar="EXPERIMENT")
     sp = exsub.add_parser("planned-vs-random", help="thesis §7.2: each face's planned pair vs random pairs")
     sp.set_defaults(func=cmd_experiment)

@@ -34,6 +34,7 @@ from __future__ import annotations
 import tempfile
 import time
 from collections.abc import Callable
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -119,15 +120,15 @@ class FaceScorer:
         normals = self.normals[self.truth_face == face]
         seen = np.ones(len(samples), bool)
         for view in views:
-            seen &= _seen_and_lit(self._rays(), samples, normals, view, intrinsics, self.tau)
+            seen &= _seen_and_lit(self._rays, samples, normals, view, intrinsics, self.tau)
         return float(seen.mean())
 
+    @cached_property
     def _rays(self) -> Any:
-        if not hasattr(self, "_intersector"):
-            from trimesh.ray.ray_pyembree import RayMeshIntersector
+        """An embree ray intersector over the truth mesh, made on first use."""
+        from trimesh.ray.ray_pyembree import RayMeshIntersector
 
-            self._intersector = RayMeshIntersector(self.truth.mesh)
-        return self._intersector
+        return RayMeshIntersector(self.truth.mesh)
 
     def _score(self, points: np.ndarray, face: int) -> dict[str, Any]:
         d = 2 * self.tau
