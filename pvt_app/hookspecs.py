@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import pluggy
 
+from pvt_app.commands.register import CommandRegister
 from pvt_app.interfaces import (
     CoarseModelPlugin,
     PlannerPlugin,
@@ -59,4 +60,15 @@ def pvt_register_reconstructors(register: Register[ReconstructorPlugin]) -> None
     """Register reconstruction back ends.
 
     :param register: call with each `ReconstructorPlugin`.
+    """
+
+
+@hookspec
+def pvt_register_commands(commands: CommandRegister) -> None:
+    """Add the plugin's own `pvt` commands (as `pvt export-pddl`, `pvt site new`).
+
+    :param commands: call `commands.add(name, handler, help)` for `pvt NAME`, or with
+        `group="bench"` (or `site`, `thresholds`, `experiment`) for `pvt GROUP NAME`; it
+        returns the command's `argparse` parser for its arguments. The handler gets the parsed
+        arguments and returns the exit status. A name already taken is refused.
     """

@@ -6,27 +6,35 @@ entry-point name.
 
 from __future__ import annotations
 
-import importlib
 import os
 from dataclasses import dataclass, field
-from importlib.metadata import entry_points
+from importlib.metadata import PackageNotFoundError, distribution, entry_points
 from types import ModuleType
 from typing import Any
 
 import pluggy
 
 from pvt_app import hookspecs
+from pvt_app.commands.register import CommandRegister
 from pvt_app.errors import InputError
 from pvt_app.interfaces import Register
 
 GROUP = "pvt_app"
-#: Built-in plugin modules, loaded even when the entry-point metadata is missing (a source
-#: checkout); installed, they are also declared as entry points like any third party.
-DEFAULT_PLUGINS = (
-    "pvt_coarse_basic", "pvt_sun_analytic", "pvt_planner_greedy", "pvt_planner_tointrep",
-    "pvt_planner_exact", "pvt_planner_ils", "pvt_planner_pddl", "pvt_sun_spice",
-    "pvt_coarse_geo", "pvt_rover_sim", "pvt_recon_colmap",
-)
+DISTRIBUTION = "pvt"
+
+
+def builtin_plugins() -> tuple[str, ...]:
+    """Entry-point names of the plugins this distribution ships, in declaration order.
+
+    pyproject.toml's `[project.entry-points.pvt_app]` is the one list; built-ins are loaded
+    first so a third party cannot take over a built-in name."""
+    try:
+        declared = distribution(DISTRIBUTION).entry_points
+    except PackageNotFoundError:  # a source checkout that was never installed
+        return ()
+    return tuple(ep.name for ep in declared if ep.group == GROUP)
+
+
 KINDS = {
     "coarse_models": ("coarse model", "pvt_register_coarse_models"),
     "sun_models": ("sun model", "pvt_register_sun_models"),
@@ -51,12 +59,13 @@ class PluginHost:
         blocked = {b.strip() for b in os.environ.get("PVT_BLOCK_PLUGINS", "").split(",") if b.strip()}
         # Built-ins first, so a third party cannot take over a built-in name: its
         # registration is the one refused as a duplicate.
-        for module_name in DEFAULT_PLUGINS:
-            if module_name not in blocked:
-                self._register(pm, module_name, lambda m=module_name: importlib.import_module(m))
-        for ep in sorted(entry_points(group=GROUP), key=lambda e: e.name):
-            if ep.name not in blocked and pm.get_plugin(ep.name) is None:
-                self._register(pm, f"{ep.name} ({ep.value})", ep.load, name=ep.name)
+        builtins = builtin_plugins()
+        found = {ep.name: ep for ep in entry_points(group=GROUP)}
+        for name in [*builtins, *sorted(set(found) - set(builtins))]:
+            ep = found.get(name)
+            if name not in blocked and ep is not None and pm.get_plugin(name) is None:
+                label = name if name in builtins else f"{name} ({ep.value})"
+                self._register(pm, label, ep.load, name=name)
         for obj in self.extra:
             self._register(pm, repr(obj), lambda o=obj: o)
         self.manager = pm
@@ -84,6 +93,17 @@ class PluginHost:
                     self.problems.append(f"plugin {register.current_owner!r} failed to register {label}s: {exc}")
             self._registry[kind] = register
         return self._registry[kind].items
+
+    def register_commands(self, commands: CommandRegister) -> None:
+        """Let every plugin add its commands (`pvt_register_commands`); a plugin whose
+        commands fail to register is reported and the others go on."""
+        pm = self.load()
+        for impl in pm.hook.pvt_register_commands.get_hookimpls():
+            commands.current_owner = pm.get_name(impl.plugin) or repr(impl.plugin)
+            try:
+                impl.function(commands=commands)
+            except Exception as exc:
+                self.problems.append(f"plugin {commands.current_owner!r} failed to add its commands: {exc}")
 
     def get(self, kind: str, name: str, source: str | None = None, key: str | None = None) -> Any:
         items = self.registry(kind)

@@ -11,8 +11,8 @@ CORE = [
     "pvt_sun_analytic", "pvt_planner_greedy", "pvt_sun_spice", "pvt_coarse_geo",
     "pvt_app.viewer",  # the viewer imports meshcat only inside the functions that draw
     "pvt_app.rover.execute", "pvt_app.rover.runlog", "pvt_rover_sim.driver",
-    "pvt_app.thresholds.calculator", "pvt_app.recon.evaluate", "pvt_app.recon.commands",
-    "pvt_app.rehearsal", "pvt_app.session", "pvt_app.settings", "pvt_app.site.edit", "pvt_app.planning.job",
+    "pvt_app.thresholds.calculator", "pvt_app.recon.evaluate", "pvt_app.commands.recon",
+    "pvt_app.report.timeline", "pvt_app.state.session", "pvt_app.state.settings", "pvt_app.site.edit", "pvt_app.planning.job",
 ]
 
 

@@ -13,7 +13,7 @@ import pytest
 
 from pvt_app.cli import main
 from pvt_app.errors import InputError
-from pvt_app.export import BODY_RADIUS_M, format_for, geodetic_to_enu, write_plan
+from pvt_app.export.formats import BODY_RADIUS_M, format_for, geodetic_to_enu, write_plan
 from pvt_app.optwind.plan import load_plan
 
 

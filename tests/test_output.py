@@ -1,4 +1,4 @@
-"""pvt_app.output: a command's result as JSON or text on stdout, and as JSON in `-o`."""
+"""pvt_app.commands.output: a command's result as JSON or text on stdout, and as JSON in `-o`."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from pvt_app.output import emit_result
+from pvt_app.commands.output import emit_result
 
 DATA = {"J": 1.5, "faces": [0, 2]}
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from importlib.metadata import EntryPoint
+from pathlib import Path
 
 import pytest
 
@@ -12,10 +13,14 @@ from pvt_app.hookspecs import hookimpl
 from pvt_app.interfaces import Register
 from pvt_app.plugins import PluginHost
 
+ROOT = Path(__file__).resolve().parents[1]
 
-def test_builtins_are_declared_as_entry_points():
-    names = {ep.name for ep in plugins.entry_points(group="pvt_app")}
-    assert set(plugins.DEFAULT_PLUGINS) <= names
+
+def test_every_plugin_folder_is_a_declared_builtin_and_nothing_else():
+    folders = {p.name for p in (ROOT / "plugins").iterdir() if (p / "__init__.py").is_file()}
+    assert set(plugins.builtin_plugins()) == folders
+    declared = {ep.name: ep.value for ep in plugins.entry_points(group="pvt_app")}
+    assert all(declared[name] == name for name in folders)  # entry point name = its module
 
 
 def test_builtin_kinds_are_registered():

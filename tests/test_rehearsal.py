@@ -9,7 +9,7 @@ import pytest
 
 from pvt_app.errors import InputError
 from pvt_app.planning.run import run_planner
-from pvt_app.rehearsal import build_timeline, load_captures, mission_start
+from pvt_app.report.timeline import build_timeline, load_captures, mission_start
 from pvt_app.site import load_site
 from pvt_app.world import build_world
 from pvt_app.world.instance import world_instance

@@ -8,9 +8,9 @@ import pytest
 
 from pvt_app.errors import InputError
 from pvt_app.planning.run import run_planner
-from pvt_app.session import SavedPlan, Session, read_session_file, save_session, session_from_dict
-from pvt_app.settings import Settings, load_settings, save_settings, settings_path
 from pvt_app.site import load_site
+from pvt_app.state.session import SavedPlan, Session, read_session_file, save_session, session_from_dict
+from pvt_app.state.settings import Settings, load_settings, save_settings, settings_path
 from pvt_app.world import build_world
 from pvt_app.world.instance import world_instance
 

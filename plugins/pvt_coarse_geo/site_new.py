@@ -63,7 +63,7 @@ class NewSite:
 
 
 def cmd_site_new(args: argparse.Namespace) -> int:
-    from pvt_app.fileio import write_text_atomic
+    from pvt_app.files.atomic import write_text_atomic
 
     spec = new_site_from_args(args)
     text = site_text(spec)

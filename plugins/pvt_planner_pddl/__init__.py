@@ -35,6 +35,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from pvt_app.commands.register import CommandRegister
 from pvt_app.errors import PlanError
 from pvt_app.hookspecs import hookimpl
 from pvt_app.interfaces import Option, PlannerPlugin, PlanRequest, Register
@@ -487,3 +488,11 @@ def _actions(plan: Any) -> list[list[Any]]:
 @hookimpl
 def pvt_register_planners(register: Register[PlannerPlugin]) -> None:
     register(PddlPlanner())
+
+
+@hookimpl
+def pvt_register_commands(commands: CommandRegister) -> None:
+    from pvt_planner_pddl.export import add_export_pddl_arguments, cmd_export_pddl
+
+    sp = commands.add("export-pddl", cmd_export_pddl, "write the problem as PDDL (domain.pddl + problem.pddl)")
+    add_export_pddl_arguments(sp)

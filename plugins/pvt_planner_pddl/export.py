@@ -31,7 +31,7 @@ def export_pddl(
     """
     from unified_planning.io import PDDLWriter
 
-    from pvt_app.fileio import write_text_atomic
+    from pvt_app.files.atomic import write_text_atomic
     from pvt_planner_pddl.encode import compile_soft_goals, encode, views_of
 
     enc = encode(inst, encoding, clock, ticks)
@@ -61,12 +61,12 @@ def add_export_pddl_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_export_pddl(args: argparse.Namespace) -> int:
-    from pvt_app.cli import _load_instance
+    from pvt_app.commands.common import load_instance
     from pvt_app.errors import InputError
 
     if args.ticks < 0:
         raise InputError(None, "--ticks", f"expected an integer >= 0, got {args.ticks}")
-    inst = _load_instance(args.instance)
+    inst = load_instance(args.instance)
     paths = export_pddl(inst, args.output, args.encoding, clock=args.clock, ticks=args.ticks)
     print(f"wrote {', '.join(str(p) for p in paths)} ({args.encoding} encoding, instance {inst.hash})")
     return 0

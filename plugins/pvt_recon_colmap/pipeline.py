@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from pvt_app.errors import InputError
-from pvt_app.fileio import write_json_atomic
+from pvt_app.files.atomic import write_json_atomic
 from pvt_app.recon.align import Similarity, align_poses_robust, pose_errors
 from pvt_app.recon.plyio import write_points_ply
 from pvt_app.recon.runfile import Capture, Run, load_run

@@ -3,6 +3,7 @@ plan's schedule and photographed by ray casting (DESIGN §8)."""
 
 from __future__ import annotations
 
+from pvt_app.commands.register import CommandRegister
 from pvt_app.hookspecs import hookimpl
 from pvt_app.interfaces import Register, RoverDriverPlugin
 
@@ -12,3 +13,12 @@ def pvt_register_rover_drivers(register: Register[RoverDriverPlugin]) -> None:
     from pvt_rover_sim.driver import SimRover
 
     register(SimRover())
+
+
+@hookimpl
+def pvt_register_commands(commands: CommandRegister) -> None:
+    from pvt_rover_sim.bench import add_bench_render_arguments, cmd_bench_render
+
+    sp = commands.add("render", cmd_bench_render, "simulated-rover rendering time, serial vs two workers",
+                      group="bench")
+    add_bench_render_arguments(sp)

@@ -96,3 +96,19 @@ def parse_configs(text: str) -> tuple[tuple[str, int], ...]:
             raise InputError(None, "--configs", f"expected BACKEND:WORKERS with serial, thread or process, got {item!r}")
         out.append(("thread" if backend == "serial" else backend, 1 if backend == "serial" else int(workers)))
     return tuple(out)
+
+
+def cmd_bench_render(args: argparse.Namespace) -> int:
+    from pvt_app.commands.common import emit
+    from pvt_app.errors import InputError
+    from pvt_app.rover.execute import parse_pixels
+
+    try:
+        counts = tuple(int(x) for x in args.images.split(","))
+    except ValueError:
+        raise InputError(None, "--images", f"expected batch sizes such as 16,32, got {args.images!r}") from None
+    pixels = parse_pixels(args.pixels)
+    assert pixels is not None
+    result = bench_render(args.site, pixels, counts, args.repeat, parse_configs(args.configs))
+    emit(args, result, bench_render_text(result))
+    return 0

@@ -107,7 +107,7 @@ class SimDriver:
         self._write_truth(Path(mission.run_dir))
 
     def _write_truth(self, run_dir: Path) -> None:
-        from pvt_app.fileio import write_bytes_atomic
+        from pvt_app.files.atomic import write_bytes_atomic
 
         run_dir.mkdir(parents=True, exist_ok=True)
         source = Path(self.truth.source)

@@ -303,7 +303,7 @@ def truth_terrain(model: CoarseModel, spec: TruthSpec, seed: int, use_cache: boo
         return TruthTerrain(mesh, albedo, spec, seed, "cache", json.loads(meta_path.read_text()))
     mesh, stats = build_truth(model, spec, seed)
     if use_cache:
-        from pvt_app.fileio import write_bytes_atomic, write_json_atomic
+        from pvt_app.files.atomic import write_bytes_atomic, write_json_atomic
 
         write_bytes_atomic(path, ply_bytes(mesh))
         write_json_atomic(meta_path, {**stats, "spec": asdict(spec), "seed": seed})

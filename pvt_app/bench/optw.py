@@ -298,7 +298,7 @@ def add_bench_optw_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_bench_optw(args: argparse.Namespace) -> int:
-    from pvt_app.output import emit_result
+    from pvt_app.commands.output import emit_result
 
     root = locate_optw(args.root) if args.root is None else Path(args.root)
     if root is None:

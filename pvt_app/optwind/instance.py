@@ -26,7 +26,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from pvt_app.errors import InputError, key_path
-from pvt_app.fileio import read_json
+from pvt_app.files.atomic import read_json
 from pvt_app.optwind.thresholds import ComponentThresholds, Thresholds, VectorThresholds
 
 FORMAT = "optwind/1"

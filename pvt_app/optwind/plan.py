@@ -9,7 +9,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from pvt_app.errors import InputError, key_path
-from pvt_app.fileio import read_json
+from pvt_app.files.atomic import read_json
 from pvt_app.optwind.instance import Instance
 
 PLAN_FORMAT = "pvt-plan/1"

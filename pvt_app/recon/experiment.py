@@ -235,7 +235,7 @@ def planned_vs_random(site: str, trials: int = 10, seed: int = 1, planner: str =
 
 def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | None, work: Path,
                 max_features: int, tau_m: float | None, progress: Progress, started: float) -> dict[str, Any]:
-    from pvt_app.fileio import write_json_atomic
+    from pvt_app.files.atomic import write_json_atomic
     from pvt_app.optwind.plan import plan_to_dict
     from pvt_app.planning.run import run_planner
     from pvt_app.recon.runfile import load_run

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from pvt_app.errors import InputError
-from pvt_app.fileio import write_bytes_atomic
+from pvt_app.files.atomic import write_bytes_atomic
 
 
 def write_points_ply(path: str | Path, points: np.ndarray, colors: np.ndarray | None = None) -> Path:

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pvt_app.fileio import write_json_atomic, write_text_atomic
+from pvt_app.files.atomic import write_json_atomic, write_text_atomic
 
 
 def relief_wall(width_m: float = 8.0, height_m: float = 4.0, step_m: float = 0.05, seed: int = 0) -> object:

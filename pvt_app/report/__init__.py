@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pvt_app.fileio import write_bytes_atomic, write_json_atomic, write_text_atomic
+from pvt_app.files.atomic import write_bytes_atomic, write_json_atomic, write_text_atomic
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, plan_to_dict
 from pvt_app.optwind.value import PlanScore, score_plan

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from pvt_app.errors import InputError
-from pvt_app.fileio import write_bytes_atomic, write_json_atomic, write_text_atomic
+from pvt_app.files.atomic import write_bytes_atomic, write_json_atomic, write_text_atomic
 from pvt_app.rover.camera import PinholeCamera, quaternion_to_rotation, rotation_to_quaternion
 from pvt_app.rover.types import Capture, Fault
 

@@ -19,7 +19,7 @@ import yaml
 from pydantic import ValidationError
 
 from pvt_app.errors import InputError
-from pvt_app.fileio import write_text_atomic
+from pvt_app.files.atomic import write_text_atomic
 from pvt_app.site.schema import Site
 
 Key = tuple[str, ...]

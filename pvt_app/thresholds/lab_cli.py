@@ -89,7 +89,7 @@ def cmd_lab(args: argparse.Namespace) -> int:
     result = run_lab(grid, terrain, seed=args.seed, workers=args.workers, progress=progress)
     data = lab_json(result, args.view_max, args.detect_pct)
     if args.output:
-        from pvt_app.fileio import write_json_atomic
+        from pvt_app.files.atomic import write_json_atomic
 
         write_json_atomic(args.output, data)
     if args.save_surface:
@@ -104,7 +104,7 @@ def cmd_lab(args: argparse.Namespace) -> int:
 
 
 def _save_surface(args: argparse.Namespace, data: dict[str, Any]) -> None:
-    from pvt_app.fileio import write_json_atomic
+    from pvt_app.files.atomic import write_json_atomic
 
     if data["detectability"] is None:
         raise InputError("--save-surface", None, "expected at least 10 pictures to fit a surface")

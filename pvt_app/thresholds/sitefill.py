@@ -50,7 +50,7 @@ def write_filled_site(site_path: Path, site: Any, rep: ThresholdReport, out: Pat
     Returns the list of changes. Raises InputError when the result would not load."""
     from ruamel.yaml import YAML
 
-    from pvt_app.fileio import write_text_atomic
+    from pvt_app.files.atomic import write_text_atomic
 
     if rep.view_max_deg == 0.0:
         raise InputError("--distance", None, f"expected a distance within {rep.max_distance_straight_m:.4g} m "

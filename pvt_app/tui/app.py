@@ -14,9 +14,9 @@ from textual.screen import Screen
 
 from pvt_app.errors import InputError
 from pvt_app.plugins import PluginHost, default_host
-from pvt_app.session import Session, read_session_file, save_session, session_from_dict
-from pvt_app.settings import Settings, load_settings, save_settings
 from pvt_app.site.edit import SiteDraft
+from pvt_app.state.session import Session, read_session_file, save_session, session_from_dict
+from pvt_app.state.settings import Settings, load_settings, save_settings
 from pvt_app.tui.dialogs import Prompt
 from pvt_app.tui.messages import StepSelected, WorldBuilt, WorldFailed
 from pvt_app.tui.outputs import ViewerLink, export_plan, slug, write_plan_report

@@ -1,5 +1,5 @@
 """The app's bridges to the 3D viewer, plan export and the Markdown report (packages
-`pvt_app.viewer`, `pvt_app.export`, `pvt_app.report`). Each runs in a worker thread and
+`pvt_app.viewer`, `pvt_app.export.formats`, `pvt_app.report`). Each runs in a worker thread and
 says what it did; a missing package is reported, never faked."""
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ def slug(text: str) -> str:
 def export_plan(ws: Any, path: str) -> list[Path]:
     """Write the selected plan; the format follows the file's suffix (json, csv, geojson,
     kml; a folder name ending in .pddl writes domain.pddl and problem.pddl there)."""
-    from pvt_app.export import format_for, write_plan
+    from pvt_app.export.formats import format_for, write_plan
 
     entry = _selected(ws)
     return write_plan(entry.plan, ws.inst, ws.world, path, format_for(path, None))

@@ -11,8 +11,8 @@ from typing import TYPE_CHECKING
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import PlanScore, score_plan
-from pvt_app.rehearsal import Timeline, build_timeline, load_captures
-from pvt_app.session import SavedPlan, Session
+from pvt_app.report.timeline import Timeline, build_timeline, load_captures
+from pvt_app.state.session import SavedPlan, Session
 
 if TYPE_CHECKING:
     from pvt_app.site.loader import LoadedSite

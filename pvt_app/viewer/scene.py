@@ -285,7 +285,7 @@ class SceneViewer:
 
     def save_html(self, path: str) -> str:
         """Write `static_html()` atomically to `path`; return the path."""
-        from pvt_app.fileio import write_text_atomic
+        from pvt_app.files.atomic import write_text_atomic
 
         return str(write_text_atomic(path, self.static_html()))
 

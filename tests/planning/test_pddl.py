@@ -11,7 +11,7 @@ from functools import cache
 import pytest
 
 from pvt_app.errors import PlanError
-from pvt_app.fileio import write_json_atomic
+from pvt_app.files.atomic import write_json_atomic
 from pvt_app.interfaces import PlanRequest
 from pvt_app.optwind.value import score_plan
 from pvt_app.planning.run import PlanResult, run_planner

@@ -11,7 +11,7 @@ import pytest
 from PIL import Image
 
 from pvt_app.cli import main
-from pvt_app.export import write_plan
+from pvt_app.export.formats import write_plan
 from pvt_app.report import FIGURES, write_report
 from pvt_app.report.figures import value_curve
 

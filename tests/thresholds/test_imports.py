@@ -9,7 +9,7 @@ import sys
 def test_toolkit_modules_import_nothing_heavy():
     code = (
         "import sys\n"
-        "import pvt_app.thresholds.calculator, pvt_app.thresholds.sitefill, pvt_app.thresholds.cli\n"
+        "import pvt_app.thresholds.calculator, pvt_app.thresholds.sitefill, pvt_app.commands.thresholds\n"
         "import pvt_app.thresholds.lab, pvt_app.thresholds.lab_cli\n"
         "bad = [m for m in sys.modules if m.split('.')[0] in "
         "('pvt_rover_sim', 'pycolmap', 'trimesh', 'embreex', 'textual', 'meshcat', 'PIL')]\n"

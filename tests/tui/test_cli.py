@@ -28,7 +28,7 @@ def test_bare_pvt_without_a_terminal_prints_help():
 
 
 def test_rehearse_prints_the_scorers_values(tmp_path):
-    from pvt_app.fileio import write_json_atomic
+    from pvt_app.files.atomic import write_json_atomic
     from pvt_app.optwind.plan import plan_to_dict
     from pvt_app.planning.run import run_planner
     from pvt_app.site import load_site

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from textual.widgets import DataTable
 
-from pvt_app.rehearsal import build_timeline
+from pvt_app.report.timeline import build_timeline
 from pvt_app.tui.screens.rehearse import value_text
 from tests.tui.conftest import SIZE, run_planner_in_app, wait_for, world_ready
 

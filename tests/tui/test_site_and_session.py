@@ -8,7 +8,7 @@ import shutil
 
 from textual.widgets import Input
 
-from pvt_app.session import read_session_file
+from pvt_app.state.session import read_session_file
 from tests.tui.conftest import SIZE, run_planner_in_app, wait_for, world_ready
 
 

@@ -231,7 +231,7 @@ def test_cli_view_writes_a_standalone_scene(simple_pit_planned, tmp_path, capsys
     import umsgpack
 
     from pvt_app.cli import main
-    from pvt_app.export import write_plan
+    from pvt_app.export.formats import write_plan
     from pvt_app.viewer.scene import _BLOB
 
     world, inst, plan, _ = simple_pit_planned

@@ -10,7 +10,7 @@ from textual.containers import Horizontal, VerticalScroll
 from textual.timer import Timer
 from textual.widgets import DataTable, Static
 
-from pvt_app.rehearsal import RehearsalEvent, Timeline
+from pvt_app.report.timeline import RehearsalEvent, Timeline
 from pvt_app.tui.dialogs import Prompt
 from pvt_app.tui.messages import StepSelected
 from pvt_app.tui.screens.base import PvtScreen

@@ -13,7 +13,7 @@ from textual.widgets import Input, Label, OptionList, Static
 from textual.widgets.option_list import Option
 
 from pvt_app.errors import InputError
-from pvt_app.fileio import write_text_atomic
+from pvt_app.files.atomic import write_text_atomic
 from pvt_app.site.edit import FORM_FIELDS, SiteDraft
 from pvt_app.site.loader import builtin_sites
 from pvt_app.tui.dialogs import Prompt

@@ -10,7 +10,7 @@ from textual.widgets import Static
 
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.value import absolute_ratings
-from pvt_app.rehearsal import sun_az_el
+from pvt_app.report.timeline import sun_az_el
 
 if TYPE_CHECKING:
     from pvt_app.world.build import World

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from textual_plotext import PlotextPlot
 
-from pvt_app.rehearsal import sun_az_el
+from pvt_app.report.timeline import sun_az_el
 
 if TYPE_CHECKING:
     from pvt_app.world.build import World

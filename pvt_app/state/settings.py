@@ -15,7 +15,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, ValidationError
 
 from pvt_app.errors import InputError, key_path
-from pvt_app.fileio import write_json_atomic
+from pvt_app.files.atomic import write_json_atomic
 
 SETTINGS_FORMAT = "pvt-settings/1"
 MAX_RECENT = 10

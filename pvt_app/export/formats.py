@@ -19,7 +19,7 @@ from xml.etree import ElementTree as ET
 import numpy as np
 
 from pvt_app.errors import InputError
-from pvt_app.fileio import write_json_atomic, write_text_atomic
+from pvt_app.files.atomic import write_json_atomic, write_text_atomic
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, plan_to_dict
 from pvt_app.optwind.value import PlanScore, score_plan

@@ -10,7 +10,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from pvt_app.fileio import write_json_atomic
+from pvt_app.files.atomic import write_json_atomic
 
 
 def emit_result(

@@ -12,7 +12,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from pvt_app.errors import InputError, key_path
-from pvt_app.fileio import read_json, write_json_atomic
+from pvt_app.files.atomic import read_json, write_json_atomic
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, plan_from_dict, plan_to_dict
 

@@ -6,11 +6,12 @@ import argparse
 import json
 from pathlib import Path
 
+from pvt_app.commands.register import CommandRegister
 from pvt_app.errors import InputError
 
 
 def add_thresholds_arguments(sp: argparse.ArgumentParser) -> None:
-    """The calculator's options on `sp`, and the `lab` sub-command."""
+    """The calculator's options on `sp`."""
     sp.add_argument("--resolution", type=float, help="target 3D resolution, metres (required)")
     sp.add_argument("--camera", help="camera name: canon-t3-100mm, or 'site' for the site's own "
                     "(default: 'site' with --site, else canon-t3-100mm)")
@@ -33,13 +34,6 @@ def add_thresholds_arguments(sp: argparse.ArgumentParser) -> None:
     sp.add_argument("--site", help="site file or built-in name: its camera and thresholds")
     sp.add_argument("-o", "--output", help="with --site: write a copy of the site with thresholds filled here")
     sp.add_argument("--json", action="store_true")
-    sub = sp.add_subparsers(dest="thresholds_command", metavar="lab")
-    lab = sub.add_parser("lab", help="in-silico Appendix A lab: render, count SIFT features, fit eq. 4.3",
-                         description="Render a patch of truth terrain over view and sun angles, count and match "
-                         "SIFT features, fit eq. 4.3's k values and the §4.4.2 detectability surface.")
-    from pvt_app.thresholds.lab_cli import add_lab_arguments
-
-    add_lab_arguments(lab)
 
 
 def cmd_thresholds(args: argparse.Namespace) -> int:
@@ -116,3 +110,17 @@ def _inputs(args: argparse.Namespace, loaded):  # type: ignore[no-untyped-def]
                             distance_m=args.distance, relative_view_max_deg=args.relative_view_max,
                             view_max_deg=view_max, detectability=detect, detect_pct=args.detect_pct,
                             detectability_source=source)
+
+
+def add_commands(commands: CommandRegister) -> None:
+    sp = commands.add("thresholds", cmd_thresholds,
+                      "Chapter 4 calculator: thresholds from camera, resolution and lab data")
+    add_thresholds_arguments(sp)
+    lab = commands.add("lab", None, "in-silico Appendix A lab: render, count SIFT features, fit eq. 4.3",
+                       group="thresholds",
+                       description="Render a patch of truth terrain over view and sun angles, count and match "
+                       "SIFT features, fit eq. 4.3's k values and the §4.4.2 detectability surface.")
+    lab.set_defaults(func=cmd_thresholds)
+    from pvt_app.thresholds.lab_cli import add_lab_arguments
+
+    add_lab_arguments(lab)

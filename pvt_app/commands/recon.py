@@ -5,15 +5,12 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from pvt_app.commands.output import emit_result
+from pvt_app.commands.register import CommandRegister
 from pvt_app.errors import InputError
-from pvt_app.output import emit_result
-
-#: `add(name, handler, help)` of `pvt_app.cli.build_parser`; handler None: a command group.
-AddCommand = Callable[[str, Callable[[argparse.Namespace], int] | None, str], argparse.ArgumentParser]
 
 
 def parse_thresholds(text: str, source: str = "--thresholds") -> tuple[float, ...]:
@@ -114,9 +111,9 @@ def cmd_bench_recon(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_recon_commands(add: AddCommand, bench: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_commands(commands: CommandRegister) -> None:
     """Register the reconstruction commands on the `pvt` parser."""
-    sp = add("reconstruct", cmd_reconstruct, "build a 3D model from a rover run (pycolmap), in the site frame")
+    sp = commands.add("reconstruct", cmd_reconstruct, "build a 3D model from a rover run (pycolmap), in the site frame")
     sp.add_argument("run", help="a run directory written by `pvt simulate`")
     sp.add_argument("-o", "--output", help="model directory (default RUN/model); replaced if it exists")
     sp.add_argument("--route", choices=("sfm", "known-poses"), default="sfm",
@@ -134,7 +131,7 @@ def add_recon_commands(add: AddCommand, bench: argparse._SubParsersAction) -> No
                          "apart in angle (slower)")
     sp.add_argument("--json", action="store_true")
 
-    sp = add("evaluate", cmd_evaluate, "score a model against the truth terrain (precision, recall, F, voxels, faces)")
+    sp = commands.add("evaluate", cmd_evaluate, "score a model against the truth terrain (precision, recall, F, voxels, faces)")
     sp.add_argument("model", help="a model directory written by `pvt reconstruct`")
     sp.add_argument("--truth", help="truth mesh (default: the run's truth.ply)")
     sp.add_argument("--thresholds", default="0.05,0.1,0.2", help="distances in metres (default 0.05,0.1,0.2)")
@@ -148,10 +145,9 @@ def add_recon_commands(add: AddCommand, bench: argparse._SubParsersAction) -> No
     sp.add_argument("--json", action="store_true")
     sp.add_argument("-o", "--output", help="also write the JSON here")
 
-    ex = add("experiment", None, "experiments of the thesis (§7.2)")
-    exsub = ex.add_subparsers(dest="experiment", metavar="EXPERIMENT")
-    sp = exsub.add_parser("planned-vs-random", help="thesis §7.2: each face's planned pair vs random pairs")
-    sp.set_defaults(func=cmd_experiment)
+    commands.add("experiment", None, "experiments of the thesis (§7.2)")
+    sp = commands.add("planned-vs-random", cmd_experiment, "thesis §7.2: each face's planned pair vs random pairs",
+                      group="experiment")
     sp.add_argument("site", help="site file or built-in name")
     sp.add_argument("--trials", type=int, default=10, help="random pairs per face (default 10)")
     sp.add_argument("--seed", type=int, default=1)
@@ -164,8 +160,7 @@ def add_recon_commands(add: AddCommand, bench: argparse._SubParsersAction) -> No
     sp.add_argument("--json", action="store_true")
     sp.add_argument("-o", "--output", help="also write the JSON here")
 
-    bp = bench.add_parser("recon", help="reconstruction time for N images of a simulated run")
-    bp.set_defaults(func=cmd_bench_recon)
+    bp = commands.add("recon", cmd_bench_recon, "reconstruction time for N images of a simulated run", group="bench")
     bp.add_argument("--site", default="simple-pit")
     bp.add_argument("--images", default="16,32", help="image counts (default 16,32)")
     bp.add_argument("--pixels", default="1024x768")

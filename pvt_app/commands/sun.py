@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from pvt_app.commands.common import emit
+from pvt_app.commands.register import CommandRegister
 from pvt_app.errors import InputError
 
 
@@ -24,7 +26,7 @@ def add_sun_arguments(sp: argparse.ArgumentParser) -> None:
                          "name in sun.kernels), then stop")
 
 
-def cmd_sun(args: argparse.Namespace, emit) -> int:  # type: ignore[no-untyped-def]
+def cmd_sun(args: argparse.Namespace) -> int:
     from pvt_app.site import load_site
     from pvt_app.site.schema import parse_duration
     from pvt_app.world.sunclock import mission_start, sun_track, track_json, track_text
@@ -84,7 +86,7 @@ def _duration(parse, text: str, option: str) -> float:  # type: ignore[no-untype
 
 def _write_kernels(loaded, path: str) -> int:  # type: ignore[no-untyped-def]
     """Ask the sun plugin for its kernel list as a meta-kernel (only kernel-based models have one)."""
-    from pvt_app.fileio import write_text_atomic
+    from pvt_app.files.atomic import write_text_atomic
 
     meta_kernel = getattr(loaded.sun_plugin, "meta_kernel", None)
     if meta_kernel is None:
@@ -94,3 +96,7 @@ def _write_kernels(loaded, path: str) -> int:  # type: ignore[no-untyped-def]
     write_text_atomic(path, text)
     print(f"wrote {path}", file=sys.stderr)
     return 0
+
+
+def add_commands(commands: CommandRegister) -> None:
+    add_sun_arguments(commands.add("sun", cmd_sun, "the sun's azimuth/elevation over a window, with sunrise and sunset"))

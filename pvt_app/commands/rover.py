@@ -1,0 +1,55 @@
+"""`pvt simulate`: execute a plan with a rover driver plugin."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+from pvt_app.commands.common import DEFAULT_SITE
+from pvt_app.commands.register import CommandRegister
+from pvt_app.errors import InputError
+
+
+def _driver_option(text: str) -> tuple[str, Any]:
+    name, sep, value = text.partition("=")
+    if not sep or not name:
+        raise InputError(None, "--option", f"expected NAME=VALUE, got {text!r}")
+    try:
+        return name.replace("-", "_"), json.loads(value)
+    except json.JSONDecodeError:
+        return name.replace("-", "_"), value
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from pvt_app.rover.execute import parse_pixels, simulate
+
+    options: dict[str, Any] = dict(_driver_option(text) for text in args.option or [])
+    for name in ("truth", "fault", "workers"):
+        value = getattr(args, name)
+        if value is not None:
+            options[name] = value
+    outcome = simulate(args.plan, args.site, args.output, driver_name=args.driver, seed=args.seed,
+                       pixels=parse_pixels(args.pixels), options=options, overwrite=args.overwrite,
+                       progress=None if args.quiet else (lambda line: print(line, file=sys.stderr)))
+    faults = "".join(f"\n  fault: {f['kind']} at stop {f['stop']}: {f['message']}" for f in outcome.faults)
+    print(f"{outcome.status}: {outcome.images} of {outcome.planned_images} images in {outcome.run_dir}{faults}")
+    return 0
+
+
+def add_commands(commands: CommandRegister) -> None:
+    sp = commands.add("simulate", cmd_simulate, "execute a plan with a rover driver (default: the simulated rover)")
+    sp.add_argument("plan", help="plan JSON (pvt-plan/1) made for the site's instance")
+    sp.add_argument("--site", default=DEFAULT_SITE, help=f"site file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("-o", "--output", required=True, help="run folder to write (empty or new)")
+    sp.add_argument("--seed", type=int, default=0, help="truth terrain and sensor noise seed")
+    sp.add_argument("--pixels", help="WIDTHxHEIGHT instead of the site camera's (same fields of view)")
+    sp.add_argument("--truth", help="a truth mesh file (site metres) instead of the generated terrain")
+    sp.add_argument("--fault", help="inject a fault: drive@K or image@K (K a 0-based stop index)")
+    sp.add_argument("--workers", type=int, help="render processes (default 2)")
+    sp.add_argument("--driver", default="sim", help="rover driver (default sim)")
+    sp.add_argument("--option", action="append", metavar="NAME=VALUE",
+                    help="a driver option (repeatable), e.g. detail=0.5 or ambient=0.02")
+    sp.add_argument("--overwrite", action="store_true", help="replace a previous run in the folder")
+    sp.add_argument("-q", "--quiet", action="store_true", help="no per-image progress lines")

@@ -1,0 +1,31 @@
+"""`pvt tui`: the terminal app (Textual is imported only when it runs)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from pvt_app.commands.register import CommandRegister
+from pvt_app.errors import InputError
+
+
+def cmd_tui(args: argparse.Namespace) -> int:
+    try:
+        from pvt_app.tui import make_app
+    except ImportError as exc:
+        raise InputError(None, "pvt tui", f"the terminal app needs textual ({exc}); pip install textual") from None
+    from pvt_app.site.loader import resolve_site
+
+    if args.site:
+        resolve_site(args.site)  # a wrong name is one line on stderr, before the screen opens
+    if args.run and not Path(args.run, "capture.jsonl").is_file():
+        raise InputError(args.run, "--run", "expected a simulated-rover run directory with capture.jsonl")
+    make_app(args.site, run_dir=args.run, session=args.session).run()
+    return 0
+
+
+def add_commands(commands: CommandRegister) -> None:
+    sp = commands.add("tui", cmd_tui, "the terminal app: sites, world, planners, plan editing, rehearsal")
+    sp.add_argument("site", nargs="?", help="site file or built-in name (default: pick one in the app)")
+    sp.add_argument("--run", help="a simulated-rover run directory (capture.jsonl) for pictures in the rehearsal")
+    sp.add_argument("--session", help="a pvt-session/1 file to resume")

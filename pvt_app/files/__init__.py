@@ -1,0 +1,1 @@
+"""Files pvt writes and reads back: atomic writes, and products cached by content."""

@@ -1,0 +1,1 @@
+"""What the app keeps between sessions: saved sessions and the settings file."""
