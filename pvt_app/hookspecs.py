@@ -1,22 +1,49 @@
 """Every hook a pvt plugin can implement. Plugins mark implementations with `hookimpl`.
 
-Each hook receives a typed `register` and calls it once per thing it provides; names must
-be unique across all plugins.
+Each registration hook receives a typed `register` and calls it once per thing it provides;
+names must be unique across all plugins. The contracts they register against live beside
+what they talk about: planners in `pvt_app.optwind.contract`, coarse and sun models in
+`pvt_app.site.contract`, rover drivers in `pvt_app.rover.contract`, reconstructors in
+`pvt_app.recon.contract`, plan exporters in `pvt_app.export.contract`.
 """
 
 from __future__ import annotations
 
+from typing import Generic, TypeVar
+
 import pluggy
 
 from pvt_app.commands.register import CommandRegister
-from pvt_app.interfaces import (
-    CoarseModelPlugin,
-    PlannerPlugin,
-    ReconstructorPlugin,
-    Register,
-    RoverDriverPlugin,
-    SunModelPlugin,
-)
+from pvt_app.export.contract import PlanExporter
+from pvt_app.optwind.contract import PlannerPlugin
+from pvt_app.recon.contract import ReconstructorPlugin
+from pvt_app.rover.contract import RoverDriverPlugin
+from pvt_app.site.contract import CoarseModelPlugin, SunModelPlugin
+
+T = TypeVar("T")
+
+
+class Register(Generic[T]):
+    """Collects plugins of one kind, keyed by name; refuses duplicates."""
+
+    def __init__(self, kind: str) -> None:
+        self.kind = kind
+        self.items: dict[str, T] = {}
+        self.owners: dict[str, str] = {}
+        self.current_owner = "?"
+
+    def __call__(self, item: T) -> None:
+        name = getattr(item, "name", None)
+        if not isinstance(name, str) or not name:
+            raise ValueError(f"{self.kind} from {self.current_owner} has no name")
+        if name in self.items:
+            raise ValueError(
+                f"{self.kind} {name!r} from {self.current_owner} is already registered by "
+                f"{self.owners[name]}"
+            )
+        self.items[name] = item
+        self.owners[name] = self.current_owner
+
 
 hookspec = pluggy.HookspecMarker("pvt_app")
 hookimpl = pluggy.HookimplMarker("pvt_app")
@@ -71,4 +98,13 @@ def pvt_register_commands(commands: CommandRegister) -> None:
         `group="bench"` (or `site`, `thresholds`, `experiment`) for `pvt GROUP NAME`; it
         returns the command's `argparse` parser for its arguments. The handler gets the parsed
         arguments and returns the exit status. A name already taken is refused.
+    """
+
+
+@hookspec
+def pvt_register_exporters(register: Register[PlanExporter]) -> None:
+    """Register plan formats (json, csv, geojson, kml from the core; pddl …).
+
+    :param register: call with each `PlanExporter`; its `name` is `pvt export --format NAME`,
+        its `suffixes` pick it from the output's file name.
     """

@@ -6,18 +6,28 @@ entry-point name.
 
 from __future__ import annotations
 
+import importlib
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib.metadata import PackageNotFoundError, distribution, entry_points
+from pathlib import Path
 from types import ModuleType
-from typing import Any
+from typing import Any, Generic, TypeVar
 
 import pluggy
 
 from pvt_app import hookspecs
 from pvt_app.commands.register import CommandRegister
 from pvt_app.errors import InputError
-from pvt_app.interfaces import Register
+from pvt_app.export.contract import PlanExporter
+from pvt_app.hookspecs import Register
+from pvt_app.optwind.contract import PlannerPlugin
+from pvt_app.recon.contract import ReconstructorPlugin
+from pvt_app.rover.contract import RoverDriverPlugin
+from pvt_app.site.contract import CoarseModelPlugin, SunModelPlugin
+
+T = TypeVar("T")
 
 GROUP = "pvt_app"
 DISTRIBUTION = "pvt"
@@ -35,13 +45,29 @@ def builtin_plugins() -> tuple[str, ...]:
     return tuple(ep.name for ep in declared if ep.group == GROUP)
 
 
-KINDS = {
-    "coarse_models": ("coarse model", "pvt_register_coarse_models"),
-    "sun_models": ("sun model", "pvt_register_sun_models"),
-    "planners": ("planner", "pvt_register_planners"),
-    "rover_drivers": ("rover driver", "pvt_register_rover_drivers"),
-    "reconstructors": ("reconstructor", "pvt_register_reconstructors"),
-}
+#: Core modules that implement hooks like any plugin (the plan formats pvt writes itself).
+CORE_HOOKS = ("pvt_app.export.formats",)
+
+
+@dataclass(frozen=True)
+class Kind(Generic[T]):
+    """One kind of plugin: its key, the label errors use, its registration hook."""
+
+    key: str
+    label: str
+    hook: str
+
+
+COARSE_MODELS: Kind[CoarseModelPlugin[Any]] = Kind("coarse_models", "coarse model", "pvt_register_coarse_models")
+SUN_MODELS: Kind[SunModelPlugin[Any]] = Kind("sun_models", "sun model", "pvt_register_sun_models")
+PLANNERS: Kind[PlannerPlugin] = Kind("planners", "planner", "pvt_register_planners")
+ROVER_DRIVERS: Kind[RoverDriverPlugin] = Kind("rover_drivers", "rover driver", "pvt_register_rover_drivers")
+RECONSTRUCTORS: Kind[ReconstructorPlugin] = Kind("reconstructors", "reconstructor", "pvt_register_reconstructors")
+EXPORTERS: Kind[PlanExporter] = Kind("exporters", "plan exporter", "pvt_register_exporters")
+ALL_KINDS: tuple[Kind[Any], ...] = (COARSE_MODELS, SUN_MODELS, PLANNERS, ROVER_DRIVERS, RECONSTRUCTORS, EXPORTERS)
+#: key → (label, hook name), for listing every kind (`pvt plugins`)
+KINDS = {k.key: (k.label, k.hook) for k in ALL_KINDS}
+_BY_KEY = {k.key: k for k in ALL_KINDS}
 
 
 @dataclass
@@ -50,6 +76,40 @@ class PluginHost:
     manager: pluggy.PluginManager | None = None
     problems: list[str] = field(default_factory=list)
     _registry: dict[str, Register[Any]] = field(default_factory=dict)
+
+    # --- typed accessors: name → plugin of one kind ------------------------------------
+
+    def coarse_models(self) -> Mapping[str, CoarseModelPlugin[Any]]:
+        return self._items(COARSE_MODELS)
+
+    def sun_models(self) -> Mapping[str, SunModelPlugin[Any]]:
+        return self._items(SUN_MODELS)
+
+    def planners(self) -> Mapping[str, PlannerPlugin]:
+        return self._items(PLANNERS)
+
+    def rover_drivers(self) -> Mapping[str, RoverDriverPlugin]:
+        return self._items(ROVER_DRIVERS)
+
+    def reconstructors(self) -> Mapping[str, ReconstructorPlugin]:
+        return self._items(RECONSTRUCTORS)
+
+    def exporters(self) -> Mapping[str, PlanExporter]:
+        return self._items(EXPORTERS)
+
+    def owners(self, kind: Kind[Any]) -> Mapping[str, str]:
+        """Name → the plugin that registered it, for one kind."""
+        self._items(kind)
+        return self._registry[kind.key].owners
+
+    def one(self, kind: Kind[T], name: str, source: str | Path | None = None, key: str | None = None) -> T:
+        """The plugin `name` of `kind`, or an InputError naming what is installed."""
+        items = self._items(kind)
+        if name not in items:
+            known = ", ".join(sorted(items)) or "none"
+            broken = f" ({len(self.problems)} plugin(s) failed to load: see `pvt plugins`)" if self.problems else ""
+            raise InputError(source, key, f"unknown {kind.label} {name!r}; installed: {known}{broken}")
+        return items[name]
 
     def load(self) -> pluggy.PluginManager:
         if self.manager is not None:
@@ -66,6 +126,8 @@ class PluginHost:
             if name not in blocked and ep is not None and pm.get_plugin(name) is None:
                 label = name if name in builtins else f"{name} ({ep.value})"
                 self._register(pm, label, ep.load, name=name)
+        for module_name in CORE_HOOKS:
+            self._register(pm, module_name, lambda m=module_name: importlib.import_module(m))
         for obj in self.extra:
             self._register(pm, repr(obj), lambda o=obj: o)
         self.manager = pm
@@ -79,20 +141,23 @@ class PluginHost:
         except Exception as exc:  # a broken plugin must not take the app down
             self.problems.append(f"plugin {label} failed to load: {exc!r}")
 
-    def registry(self, kind: str) -> dict[str, Any]:
-        """Name → plugin object for one kind ('planners', 'coarse_models', …)."""
-        if kind not in self._registry:
-            label, hook_name = KINDS[kind]
-            register: Register[Any] = Register(label)
+    def _items(self, kind: Kind[T]) -> dict[str, T]:
+        if kind.key not in self._registry:
+            register: Register[T] = Register(kind.label)
             pm = self.load()
-            for impl in getattr(pm.hook, hook_name).get_hookimpls():
+            for impl in getattr(pm.hook, kind.hook).get_hookimpls():
                 register.current_owner = pm.get_name(impl.plugin) or repr(impl.plugin)
                 try:
                     impl.function(register=register)
                 except Exception as exc:
-                    self.problems.append(f"plugin {register.current_owner!r} failed to register {label}s: {exc}")
-            self._registry[kind] = register
-        return self._registry[kind].items
+                    self.problems.append(f"plugin {register.current_owner!r} failed to register {kind.label}s: {exc}")
+            self._registry[kind.key] = register
+        return self._registry[kind.key].items
+
+    def registry(self, kind: str) -> dict[str, Any]:
+        """Name → plugin of the kind keyed `kind` ('planners', …): the untyped form, for code
+        that lists every kind; prefer the typed accessors (`planners()`, …)."""
+        return self._items(_BY_KEY[kind])
 
     def register_commands(self, commands: CommandRegister) -> None:
         """Let every plugin add its commands (`pvt_register_commands`); a plugin whose
@@ -106,13 +171,8 @@ class PluginHost:
                 self.problems.append(f"plugin {commands.current_owner!r} failed to add its commands: {exc}")
 
     def get(self, kind: str, name: str, source: str | None = None, key: str | None = None) -> Any:
-        items = self.registry(kind)
-        if name not in items:
-            label = KINDS[kind][0]
-            known = ", ".join(sorted(items)) or "none"
-            broken = f" ({len(self.problems)} plugin(s) failed to load: see `pvt plugins`)" if self.problems else ""
-            raise InputError(source, key, f"unknown {label} {name!r}; installed: {known}{broken}")
-        return items[name]
+        """`one` for a kind given by its key (untyped); prefer `one(PLANNERS, …)`."""
+        return self.one(_BY_KEY[kind], name, source, key)
 
 
 _default: PluginHost | None = None

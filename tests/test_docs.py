@@ -29,7 +29,7 @@ from pvt_sun_spice import SpiceSunConfig
 from pydantic import BaseModel
 
 from pvt_app import hookspecs
-from pvt_app.interfaces import PlanRequest
+from pvt_app.optwind.contract import PlanRequest
 from pvt_app.optwind.instance import instance_from_dict
 from pvt_app.optwind.plan import plan_from_dict
 from pvt_app.optwind.value import PlanScore, achievable_max, j_max, score_plan

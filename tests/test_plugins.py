@@ -9,8 +9,7 @@ import pytest
 
 from pvt_app import plugins
 from pvt_app.errors import InputError
-from pvt_app.hookspecs import hookimpl
-from pvt_app.interfaces import Register
+from pvt_app.hookspecs import Register, hookimpl
 from pvt_app.plugins import PluginHost
 
 ROOT = Path(__file__).resolve().parents[1]

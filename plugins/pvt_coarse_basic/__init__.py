@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from pvt_app.hookspecs import hookimpl
-from pvt_app.interfaces import CoarseModelPlugin, Register
+from pvt_app.hookspecs import Register, hookimpl
+from pvt_app.site.contract import CoarseModelPlugin
 from pvt_coarse_basic.prism import CylinderModel, OutlineModel
 
 

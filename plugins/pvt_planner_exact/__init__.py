@@ -18,8 +18,8 @@ from typing import Any
 from ortools.sat.python import cp_model
 
 from pvt_app.errors import InputError, PlanError
-from pvt_app.hookspecs import hookimpl
-from pvt_app.interfaces import Option, PlannerPlugin, PlanRequest, Register
+from pvt_app.hookspecs import Register, hookimpl
+from pvt_app.optwind.contract import Option, PlannerPlugin, PlanRequest
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import score_plan
@@ -155,16 +155,15 @@ def _warm_start(instance: Instance, request: PlanRequest) -> Plan | None:
     if not name or name == "exact":
         return None
     from pvt_app.planning.run import with_defaults
-    from pvt_app.plugins import default_host
 
-    try:
-        planner: PlannerPlugin = default_host().get("planners", name, None, "exact: option warm_start")
-    except InputError:
+    planner = request.planners.get(name)  # the planners of the host that called this one
+    if planner is None:
         if name == DEFAULT_WARM_START:
             return None
-        raise
+        known = ", ".join(sorted(request.planners)) or "none"
+        raise InputError(None, "exact: option warm_start", f"unknown planner {name!r}; installed: {known}")
     sub = PlanRequest(with_defaults(planner, {}), request.start, request.seed,
-                      request.time_limit_s, None, request.cancelled, request.locked)
+                      request.time_limit_s, None, request.cancelled, request.locked, request.planners)
     try:
         return planner.plan(instance, sub)
     except PlanError:

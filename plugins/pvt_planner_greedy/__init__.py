@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from pvt_app.hookspecs import hookimpl
-from pvt_app.interfaces import Option, PlannerPlugin, PlanRequest, Register
+from pvt_app.hookspecs import Register, hookimpl
+from pvt_app.optwind.contract import Option, PlannerPlugin, PlanRequest
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.schedule import can_finish, reach

@@ -19,8 +19,8 @@ from __future__ import annotations
 import random
 
 from pvt_app.errors import PlanError
-from pvt_app.hookspecs import hookimpl
-from pvt_app.interfaces import Option, PlannerPlugin, PlanRequest, Register
+from pvt_app.hookspecs import Register, hookimpl
+from pvt_app.optwind.contract import Option, PlannerPlugin, PlanRequest
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import achievable_max, score_plan

@@ -31,14 +31,16 @@ import sys
 import tempfile
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 from typing import Any
 
 from pvt_app.commands.register import CommandRegister
-from pvt_app.errors import PlanError
-from pvt_app.hookspecs import hookimpl
-from pvt_app.interfaces import Option, PlannerPlugin, PlanRequest, Register
+from pvt_app.errors import InputError, PlanError
+from pvt_app.export.contract import PlanExporter
+from pvt_app.hookspecs import Register, hookimpl
+from pvt_app.optwind.contract import Option, PlannerPlugin, PlanRequest
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.schedule import can_finish, reach
@@ -114,7 +116,7 @@ class PddlPlanner:
         mode = _goal_mode(str(opts.get("goals", "auto")), encoding, engine, len(goals))
         seed: list[Any] = []
         if mode == "grow" and opts.get("goal_seed", "greedy") == "greedy":
-            seed = _greedy_goals(instance, goals)
+            seed = _greedy_goals(instance, goals, request.planners)
         order = sorted(seed, key=_goal_order) + sorted((g for g in goals if g not in seed), key=_goal_order)
         job = Job(engine, encoding, clock, int(opts.get("ticks", 0)), mode,
                   tuple((g.face, g.level) for g in order), len(seed), deadline, request.seed)
@@ -140,14 +142,12 @@ def _goal_mode(mode: str, encoding: str, engine: str, n_goals: int) -> str:
     return mode
 
 
-def _greedy_goals(inst: Instance, goals: list[Any]) -> list[Any]:
-    """The levels the built-in greedy planner's plan earns (none if it is not installed)."""
+def _greedy_goals(inst: Instance, goals: list[Any], planners: Mapping[str, PlannerPlugin]) -> list[Any]:
+    """The levels the greedy planner's plan earns (none if the calling host has no greedy)."""
     from pvt_app.optwind.value import score_plan
-    from pvt_app.plugins import default_host
 
-    try:
-        greedy = default_host().get("planners", "greedy")
-    except Exception:
+    greedy = planners.get("greedy")
+    if greedy is None:
         return []
     earned = score_plan(inst, greedy.plan(inst, PlanRequest(options={}))).face_scores
     out: list[Any] = []
@@ -496,3 +496,25 @@ def pvt_register_commands(commands: CommandRegister) -> None:
 
     sp = commands.add("export-pddl", cmd_export_pddl, "write the problem as PDDL (domain.pddl + problem.pddl)")
     add_export_pddl_arguments(sp)
+
+
+class PddlExporter:
+    """`pvt export --format pddl -o DIR`: the problem as domain.pddl + problem.pddl."""
+
+    name = "pddl"
+    description = "the planning problem as PDDL (domain.pddl + problem.pddl in a folder)"
+    suffixes: tuple[str, ...] = ()
+    needs_world = False
+
+    def write(self, plan: Plan, instance: Instance, world: object, path: Path) -> list[Path]:
+        try:
+            from pvt_planner_pddl.export import export_pddl
+        except ImportError as exc:
+            raise InputError(None, "--format", f"pddl export needs unified-planning "
+                             f"(pip install 'pvt[pddl]'): {exc}") from None
+        return export_pddl(instance, path)
+
+
+@hookimpl
+def pvt_register_exporters(register: Register[PlanExporter]) -> None:
+    register(PddlExporter())

@@ -6,8 +6,8 @@ insertions are judged by expected value (§6.3.2)."""
 
 from __future__ import annotations
 
-from pvt_app.hookspecs import hookimpl
-from pvt_app.interfaces import Option, PlannerPlugin, Register
+from pvt_app.hookspecs import Register, hookimpl
+from pvt_app.optwind.contract import Option, PlannerPlugin
 from pvt_planner_tointrep.search import ToIntrep
 
 

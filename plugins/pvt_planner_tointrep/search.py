@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from pvt_app.interfaces import PlanRequest
+from pvt_app.optwind.contract import PlanRequest
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan
 from pvt_app.optwind.sequence import Realized, node_faces, realize

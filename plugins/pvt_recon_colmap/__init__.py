@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from pvt_app.hookspecs import hookimpl
-from pvt_app.interfaces import ReconstructorPlugin, Register
+from pvt_app.hookspecs import Register, hookimpl
+from pvt_app.recon.contract import ReconstructorPlugin
 
 ROUTES = ("sfm", "known-poses")
 

@@ -4,8 +4,8 @@ plan's schedule and photographed by ray casting (DESIGN §8)."""
 from __future__ import annotations
 
 from pvt_app.commands.register import CommandRegister
-from pvt_app.hookspecs import hookimpl
-from pvt_app.interfaces import Register, RoverDriverPlugin
+from pvt_app.hookspecs import Register, hookimpl
+from pvt_app.rover.contract import RoverDriverPlugin
 
 
 @hookimpl

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from pvt_app.errors import InputError
-from pvt_app.interfaces import Option
+from pvt_app.optwind.contract import Option
 from pvt_app.rover.camera import look_at
 from pvt_app.rover.types import (
     Arrival,

@@ -13,8 +13,8 @@ from typing import Annotated
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
 
-from pvt_app.hookspecs import hookimpl
-from pvt_app.interfaces import Register, SunModelPlugin
+from pvt_app.hookspecs import Register, hookimpl
+from pvt_app.site.contract import SunModelPlugin
 from pvt_app.site.schema import SOLAR_DAY_S, Site, parse_duration
 
 

@@ -19,8 +19,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationInfo, model_validator
 
 from pvt_app.errors import InputError
-from pvt_app.hookspecs import hookimpl
-from pvt_app.interfaces import Register, SunModelPlugin
+from pvt_app.hookspecs import Register, hookimpl
+from pvt_app.site.contract import SunModelPlugin
 from pvt_app.site.schema import Site
 from pvt_sun_spice.kernels import (
     EPHEMERIDES,

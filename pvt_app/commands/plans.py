@@ -244,8 +244,8 @@ def add_commands(commands: CommandRegister) -> None:
                   "a plan's day as a timeline: drives, images, what each earned, the sun")
 
     sp = _plan_of_site(commands, "export", cmd_export, "write a plan as json, csv (image events), geojson, kml or pddl")
-    sp.add_argument("--format", choices=("json", "csv", "geojson", "kml", "pddl"),
-                    help="default: from the output's suffix; pddl writes domain.pddl and problem.pddl into -o DIR")
+    sp.add_argument("--format", help="a registered plan format: json, csv, geojson, kml, pddl, … (default: from "
+                    "the output's suffix; pddl writes domain.pddl and problem.pddl into -o DIR)")
     sp.add_argument("-o", "--output", required=True, metavar="FILE")
 
     sp = _plan_of_site(commands, "report", cmd_report, "write a Markdown report of a plan, with PNG figures")

@@ -12,7 +12,7 @@ def cmd_planners(args: argparse.Namespace) -> int:
     from pvt_app.plugins import default_host
 
     host = default_host()
-    for name, planner in sorted(host.registry("planners").items()):
+    for name, planner in sorted(host.planners().items()):
         print(f"{name:<10} {planner.description}")
         for o in planner.options:
             bounds = ""
@@ -27,13 +27,13 @@ def cmd_planners(args: argparse.Namespace) -> int:
 
 
 def cmd_plugins(args: argparse.Namespace) -> int:
-    from pvt_app.plugins import KINDS, default_host
+    from pvt_app.plugins import ALL_KINDS, default_host
 
     host = default_host()
-    for kind, (label, _) in KINDS.items():
-        items = host.registry(kind)
-        names = ", ".join(f"{n} ({host._registry[kind].owners[n]})" for n in sorted(items)) or "none"
-        print(f"{label + 's':<16} {names}")
+    for kind in ALL_KINDS:
+        owners = host.owners(kind)
+        names = ", ".join(f"{n} ({owners[n]})" for n in sorted(owners)) or "none"
+        print(f"{kind.label + 's':<16} {names}")
     for problem in host.problems:
         print(f"problem: {problem}", file=sys.stderr)
     return 0

@@ -6,11 +6,14 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pvt_app.commands.output import emit_result
 from pvt_app.commands.register import CommandRegister
 from pvt_app.errors import InputError
+
+if TYPE_CHECKING:
+    from pvt_app.plugins import PluginHost
 
 
 def parse_thresholds(text: str, source: str = "--thresholds") -> tuple[float, ...]:
@@ -23,14 +26,15 @@ def parse_thresholds(text: str, source: str = "--thresholds") -> tuple[float, ..
     return values
 
 
-def run_reconstructor(name: str, run_dir: str, out_dir: str, **options: Any) -> dict[str, Any]:
+def run_reconstructor(name: str, run_dir: str | Path, out_dir: str | Path, host: PluginHost | None = None,
+                      **options: Any) -> dict[str, Any]:
     """Look up a reconstructor plugin and run it; a failure inside the plugin becomes a
     one-line `ReconstructionError` naming it."""
-    from pvt_app.plugins import default_host
+    from pvt_app.plugins import RECONSTRUCTORS, default_host
 
-    plugin = default_host().get("reconstructors", name, None, "--reconstructor")
+    plugin = (host or default_host()).one(RECONSTRUCTORS, name, None, "--reconstructor")
     try:
-        return plugin.reconstruct(run_dir, out_dir, **options)
+        return plugin.reconstruct(str(run_dir), str(out_dir), **options)
     except InputError:
         raise
     except Exception as exc:

@@ -1,4 +1,6 @@
-"""Plans out of pvt: JSON (pvt-plan/1), CSV image events, GeoJSON and KML maps, PDDL.
+"""Plans out of pvt: JSON (pvt-plan/1), CSV image events, GeoJSON and KML maps, each a
+`PlanExporter` registered through `pvt_register_exporters` like a plugin's (PDDL comes with
+the pddl planner plugin); `write_plan` writes any registered format.
 
 Geographic formats convert the site frame (ENU metres at `location`, DESIGN §3) to latitude,
 longitude and height: WGS84 for Earth, a sphere of 1737.4 km for the Moon, a sphere of the
@@ -11,6 +13,8 @@ from __future__ import annotations
 
 import csv
 import io
+from collections.abc import Callable
+from dataclasses import dataclass
 from datetime import UTC, datetime, timedelta
 from pathlib import Path
 from typing import Any
@@ -19,14 +23,15 @@ from xml.etree import ElementTree as ET
 import numpy as np
 
 from pvt_app.errors import InputError
+from pvt_app.export.contract import PlanExporter
 from pvt_app.files.atomic import write_json_atomic, write_text_atomic
+from pvt_app.hookspecs import Register, hookimpl
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, plan_to_dict
 from pvt_app.optwind.value import PlanScore, score_plan
+from pvt_app.plugins import EXPORTERS, PluginHost, default_host
 from pvt_app.world.build import World
 
-FORMATS = ("json", "csv", "geojson", "kml", "pddl")
-SUFFIXES = {".json": "json", ".csv": "csv", ".geojson": "geojson", ".kml": "kml"}
 BODY_RADIUS_M = {"moon": 1737.4e3, "mars": 3389.5e3}
 CSV_COLUMNS = (
     "stop", "division", "position", "node", "arrival_s", "start_s", "utc", "x_m", "y_m", "z_m",
@@ -34,37 +39,79 @@ CSV_COLUMNS = (
 )
 
 
-def write_plan(plan: Plan, instance: Instance, world: World | None, path: str | Path, fmt: str) -> list[Path]:
-    """Write `plan` (made for `instance`, built from `world`) to `path` as `fmt`; return the
-    files written. 'pddl' writes domain.pddl and problem.pddl into the folder `path`; csv,
-    geojson and kml need the world (positions, site location)."""
-    if fmt not in FORMATS:
-        raise InputError(None, "--format", f"expected one of {', '.join(FORMATS)}, got {fmt!r}")
-    path = Path(path)
-    if fmt == "json":
-        return [write_json_atomic(path, plan_to_dict(plan, instance))]
-    if fmt == "pddl":
-        return _write_pddl(instance, path)
-    if world is None:
+def write_plan(plan: Plan, instance: Instance, world: World | None, path: str | Path, fmt: str,
+               host: PluginHost | None = None) -> list[Path]:
+    """Write `plan` (made for `instance`, built from `world`) to `path` with the exporter
+    `fmt` of `host`; return the files written. 'pddl' writes domain.pddl and problem.pddl
+    into the folder `path`; csv, geojson and kml need the world (positions, site location)."""
+    exporter = _host(host).one(EXPORTERS, fmt, None, "--format")
+    if exporter.needs_world and world is None:
         raise InputError(None, "--site", f"{fmt} export needs the site's world (positions, location)")
-    score = score_plan(instance, plan)
-    if fmt == "csv":
-        return [write_text_atomic(path, plan_csv(world, instance, score))]
-    doc = plan_geojson(world, instance, plan, score)
-    if fmt == "geojson":
-        return [write_json_atomic(path, doc)]
-    return [write_text_atomic(path, plan_kml(world, doc))]
+    return exporter.write(plan, instance, world, Path(path))
 
 
-def format_for(path: str | Path, fmt: str | None) -> str:
+def format_for(path: str | Path, fmt: str | None, host: PluginHost | None = None) -> str:
     """`fmt`, or the format the file name's suffix implies."""
     if fmt:
         return fmt
-    found = SUFFIXES.get(Path(path).suffix.lower())
-    if found is None:
-        raise InputError(None, "--format", f"expected --format ({', '.join(FORMATS)}): "
+    exporters = _host(host).exporters()
+    suffix = Path(path).suffix.lower()
+    found = [name for name, e in exporters.items() if suffix and suffix in e.suffixes]
+    if not found:
+        raise InputError(None, "--format", f"expected --format ({', '.join(sorted(exporters))}): "
                          f"the suffix of {str(path)!r} names none")
-    return found
+    return found[0]
+
+
+def _host(host: PluginHost | None) -> PluginHost:
+    return host or default_host()
+
+
+@dataclass
+class _Format:
+    """One of pvt's own formats: `write` is the function that writes it."""
+
+    name: str
+    description: str
+    suffixes: tuple[str, ...]
+    needs_world: bool
+    writer: Callable[[Plan, Instance, World | None, Path], list[Path]]
+
+    def write(self, plan: Plan, instance: Instance, world: World | None, path: Path) -> list[Path]:
+        return self.writer(plan, instance, world, path)
+
+
+def _json(plan: Plan, inst: Instance, world: World | None, path: Path) -> list[Path]:
+    return [write_json_atomic(path, plan_to_dict(plan, inst))]
+
+
+def _csv(plan: Plan, inst: Instance, world: World | None, path: Path) -> list[Path]:
+    assert world is not None
+    return [write_text_atomic(path, plan_csv(world, inst, score_plan(inst, plan)))]
+
+
+def _geojson(plan: Plan, inst: Instance, world: World | None, path: Path) -> list[Path]:
+    assert world is not None
+    return [write_json_atomic(path, plan_geojson(world, inst, plan, score_plan(inst, plan)))]
+
+
+def _kml(plan: Plan, inst: Instance, world: World | None, path: Path) -> list[Path]:
+    assert world is not None
+    return [write_text_atomic(path, plan_kml(world, plan_geojson(world, inst, plan, score_plan(inst, plan))))]
+
+
+CORE_FORMATS = (
+    _Format("json", "the plan itself (pvt-plan/1)", (".json",), False, _json),
+    _Format("csv", "one row per image: time, place, face, what it earned", (".csv",), True, _csv),
+    _Format("geojson", "the route and stops on the map", (".geojson",), True, _geojson),
+    _Format("kml", "the route and stops for Google Earth", (".kml",), True, _kml),
+)
+
+
+@hookimpl
+def pvt_register_exporters(register: Register[PlanExporter]) -> None:
+    for fmt in CORE_FORMATS:
+        register(fmt)
 
 
 # ---------------------------------------------------------------------------------------
@@ -250,12 +297,3 @@ def _stop_description(props: dict[str, Any]) -> str:
 
 
 # ---------------------------------------------------------------------------------------
-
-
-def _write_pddl(inst: Instance, out_dir: Path) -> list[Path]:
-    try:
-        from pvt_planner_pddl.export import export_pddl
-    except ImportError as exc:
-        raise InputError(None, "--format", f"pddl export needs the pddl plugin and unified-planning "
-                         f"(pip install 'pvt[pddl]'): {exc}") from None
-    return export_pddl(inst, out_dir)

@@ -8,11 +8,11 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from pvt_app.errors import InputError, PlanError
-from pvt_app.interfaces import Option, PlannerPlugin, PlanRequest
+from pvt_app.optwind.contract import Option, PlannerPlugin, PlanRequest
 from pvt_app.optwind.instance import Instance, instance_from_dict
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import PlanScore, score_plan
-from pvt_app.plugins import PluginHost, default_host
+from pvt_app.plugins import PLANNERS, PluginHost, default_host
 
 
 @dataclass(frozen=True)
@@ -27,7 +27,7 @@ class PlannerSpec:
 def parse_spec(text: str, host: PluginHost | None = None) -> tuple[PlannerSpec, PlannerPlugin]:
     host = host or default_host()
     name, *parts = text.strip().split(":")
-    planner = host.get("planners", name, None, f"planner {text!r}")
+    planner = host.one(PLANNERS, name, None, f"planner {text!r}")
     declared = {o.name: o for o in planner.options}
     options: dict[str, Any] = {}
     for part in parts:
@@ -103,13 +103,14 @@ def run_planner(
 ) -> PlanResult:
     """Plan, then score with `score_plan`. A planner that raises becomes a PlanError that
     names it; the caller's session goes on."""
+    host = host or default_host()
     if isinstance(spec, str):
         spec, planner = parse_spec(spec, host)
     else:
-        planner = (host or default_host()).get("planners", spec.name)
+        planner = host.one(PLANNERS, spec.name)
     inst = with_start(inst, start)
     request = PlanRequest(with_defaults(planner, spec.options), inst.spec.positions.start, seed,
-                          time_limit_s, progress, cancelled, locked)
+                          time_limit_s, progress, cancelled, locked, host.planners())
     clock = time.perf_counter()
     try:
         plan = planner.plan(inst, request)

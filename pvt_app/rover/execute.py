@@ -138,13 +138,13 @@ def simulate(plan_path: str | Path, site_name: str, out: str | Path, *, driver_n
     """Load the site and plan, open the driver and execute the plan into `out`."""
     from pvt_app.optwind.plan import load_plan
     from pvt_app.optwind.value import score_plan
-    from pvt_app.plugins import default_host
+    from pvt_app.plugins import ROVER_DRIVERS, default_host
     from pvt_app.site import load_site
     from pvt_app.world import build_world
     from pvt_app.world.instance import world_instance
 
     host = host or default_host()
-    plugin = host.get("rover_drivers", driver_name, None, "--driver")
+    plugin = host.one(ROVER_DRIVERS, driver_name, None, "--driver")
     options = _checked_options(plugin, options or {})
     loaded = load_site(site_name, host)
     world = build_world(loaded)

@@ -2,34 +2,21 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 from pydantic import BaseModel, ValidationError
 
 from pvt_app.errors import InputError, key_path
-from pvt_app.plugins import PluginHost, default_host
+from pvt_app.site.contract import LoadedSite
 from pvt_app.site.schema import Site
 
+if TYPE_CHECKING:
+    from pvt_app.plugins import PluginHost
 
-@dataclass(frozen=True)
-class LoadedSite:
-    """A validated site with its coarse-model and sun plugins and their checked configs."""
-
-    site: Site
-    path: Path
-    coarse_plugin: Any
-    coarse_config: BaseModel
-    sun_plugin: Any
-    sun_config: BaseModel
-
-    @property
-    def base_dir(self) -> Path:
-        """Relative file names in the site (meshes, outlines) are relative to this."""
-        return self.path.parent
+__all__ = ["LoadedSite", "builtin_sites", "load_site", "resolve_site"]
 
 
 def builtin_sites() -> dict[str, Path]:
@@ -54,13 +41,16 @@ def resolve_site(name_or_path: str | Path) -> Path:
 
 
 def load_site(name_or_path: str | Path, host: PluginHost | None = None) -> LoadedSite:
+    # imported here: the host imports the contracts, which live in this package
+    from pvt_app.plugins import COARSE_MODELS, SUN_MODELS, default_host
+
     host = host or default_host()
     path = resolve_site(name_or_path)
     data = _read_yaml(path)
     site = _validate(Site, data, path, ())
-    coarse_plugin = host.get("coarse_models", site.coarse_model.type, str(path), "coarse_model.type")
+    coarse_plugin = host.one(COARSE_MODELS, site.coarse_model.type, str(path), "coarse_model.type")
     coarse_config = _validate(coarse_plugin.config, dict(site.coarse_model.model_extra or {}), path, ("coarse_model",))
-    sun_plugin = host.get("sun_models", site.sun.model, str(path), "sun.model")
+    sun_plugin = host.one(SUN_MODELS, site.sun.model, str(path), "sun.model")
     sun_config = _validate(sun_plugin.config, dict(site.sun.model_extra or {}), path, ("sun",),
                            {"site": site, "path": path})
     _check_indices(site, path)

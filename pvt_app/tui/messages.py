@@ -9,7 +9,7 @@ from textual.message import Message
 
 if TYPE_CHECKING:  # the world stack (trimesh, embree) loads in the worker, not at start-up
     from pvt_app.optwind.instance import Instance
-    from pvt_app.site.loader import LoadedSite
+    from pvt_app.site.contract import LoadedSite
     from pvt_app.world.build import World
 
 

@@ -15,7 +15,7 @@ from pvt_app.report.timeline import Timeline, build_timeline, load_captures
 from pvt_app.state.session import SavedPlan, Session
 
 if TYPE_CHECKING:
-    from pvt_app.site.loader import LoadedSite
+    from pvt_app.site.contract import LoadedSite
     from pvt_app.world.build import World
 
 

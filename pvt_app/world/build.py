@@ -13,7 +13,7 @@ from pvt_app.errors import InputError
 from pvt_app.geometry.faces import CoarseModel, FaceSet
 from pvt_app.geometry.rays import RayCaster
 from pvt_app.geometry.terrain import Terrain
-from pvt_app.site.loader import LoadedSite
+from pvt_app.site.contract import LoadedSite
 from pvt_app.world.illumination import (
     illumination_angles,
     largest_change_within_division,

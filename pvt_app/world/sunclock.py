@@ -14,7 +14,7 @@ from datetime import UTC, datetime, timedelta
 import numpy as np
 
 from pvt_app.errors import InputError
-from pvt_app.site.loader import LoadedSite
+from pvt_app.site.contract import LoadedSite
 from pvt_app.site.schema import SOLAR_DAY_S
 from pvt_app.world.summary import sun_az_el
 

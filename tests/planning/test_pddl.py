@@ -12,7 +12,7 @@ import pytest
 
 from pvt_app.errors import PlanError
 from pvt_app.files.atomic import write_json_atomic
-from pvt_app.interfaces import PlanRequest
+from pvt_app.optwind.contract import PlanRequest
 from pvt_app.optwind.value import score_plan
 from pvt_app.planning.run import PlanResult, run_planner
 from pvt_app.testing import chord_distances, grid_instance, optw_instance

@@ -10,7 +10,7 @@ import textwrap
 
 PLANNER = '''
 from pvt_app.hookspecs import hookimpl
-from pvt_app.interfaces import Option
+from pvt_app.optwind.contract import Option
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.sequence import node_faces
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from pvt_planner_tointrep.search import ToIntrep, node_weights
 
-from pvt_app.interfaces import PlanRequest
+from pvt_app.optwind.contract import PlanRequest
 from pvt_app.optwind.plan import Stop
 from pvt_app.planning.run import run_planner, with_start
 from pvt_app.site import load_site

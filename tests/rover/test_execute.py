@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import pytest
 
 from pvt_app.errors import InputError
-from pvt_app.interfaces import Option
+from pvt_app.optwind.contract import Option
 from pvt_app.rover.execute import _checked_options, parse_pixels, utc_at
 
 

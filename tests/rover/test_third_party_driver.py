@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from pvt_app.hookspecs import hookimpl
-from pvt_app.interfaces import Option
+from pvt_app.optwind.contract import Option
 from pvt_app.optwind.plan import plan_to_dict
 from pvt_app.planning.run import run_planner
 from pvt_app.plugins import PluginHost

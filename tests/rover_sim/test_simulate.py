@@ -172,9 +172,9 @@ def test_a_user_truth_mesh_is_rendered_and_kept(pit, tmp_path: Path) -> None:  #
 
 
 def test_the_sim_driver_follows_the_protocols(pit, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
-    from pvt_app.interfaces import RoverDriver, RoverDriverPlugin
     from pvt_app.plugins import PluginHost
     from pvt_app.rover.camera import PinholeCamera
+    from pvt_app.rover.contract import RoverDriver, RoverDriverPlugin
     from pvt_app.rover.execute import planned_stops
     from pvt_app.rover.types import RoverFault, RoverMission
 

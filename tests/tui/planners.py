@@ -6,8 +6,8 @@ from __future__ import annotations
 import sys
 import time
 
-from pvt_app.hookspecs import hookimpl
-from pvt_app.interfaces import Option, PlanRequest, Register
+from pvt_app.hookspecs import Register, hookimpl
+from pvt_app.optwind.contract import Option, PlanRequest
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop
 

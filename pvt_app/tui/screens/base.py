@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, cast
+
 from textual.app import ComposeResult
 from textual.screen import Screen
 from textual.widgets import Footer, Header
 
 from pvt_app.tui.workspace import Workspace
+
+if TYPE_CHECKING:
+    from pvt_app.tui.app import PvtApp
 
 
 class PvtScreen(Screen):
@@ -17,6 +22,11 @@ class PvtScreen(Screen):
 
     def compose_body(self) -> ComposeResult:
         yield from ()
+
+    @property
+    def pvt(self) -> PvtApp:
+        """The app, typed: `Screen.app` is any Textual app, and these screens run in pvt's."""
+        return cast("PvtApp", self.app)
 
     @property
     def ws(self) -> Workspace:

@@ -149,7 +149,7 @@ class EditScreen(PvtScreen):
         if not locked:
             self.notify("Lock the stops to keep first (l), then complete the plan around them.", severity="warning")
             return
-        names = sorted(self.app.host.registry("planners"))  # type: ignore[attr-defined]
+        names = sorted(self.pvt.host.planners())
         default = next((n for n in LOCK_AWARE if n in names), names[0])
         self.app.push_screen(PlannerChoice(names, default), lambda choice: self._complete(choice, locked))
 
@@ -158,7 +158,7 @@ class EditScreen(PvtScreen):
             return
         name, limit = choice
         label = f"{name} around {len(locked)} locked"
-        job = PlanJob(PlannerSpec(name, name, {}), self.ws.inst, self.app.host, 0, limit, locked)  # type: ignore[attr-defined]
+        job = PlanJob(PlannerSpec(name, name, {}), self.ws.inst, self.pvt.host, 0, limit, locked)
         self.query_one(JobControl).start(job, label, purpose="complete")
 
     def action_cancel(self) -> None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
@@ -10,6 +12,7 @@ from textual.notifications import SeverityLevel
 from textual.widgets import DataTable, Input, Label, Select, Static
 
 from pvt_app.errors import InputError
+from pvt_app.optwind.contract import PlannerPlugin
 from pvt_app.planning.job import PlanJob
 from pvt_app.planning.run import PlannerSpec
 from pvt_app.tui.messages import PlansChanged
@@ -61,8 +64,8 @@ class PlanScreen(PvtScreen):
                 yield Static("", id="selected-summary")
 
     @property
-    def planners(self) -> dict[str, object]:
-        return self.app.host.registry("planners")  # type: ignore[attr-defined,no-any-return]
+    def planners(self) -> Mapping[str, PlannerPlugin]:
+        return self.pvt.host.planners()
 
     async def on_mount(self) -> None:
         await self._show_planner(self.query_one("#planner-select", Select).value)
@@ -83,8 +86,8 @@ class PlanScreen(PvtScreen):
             self.query_one("#planner-description", Static).update("")
             return
         planner = self.planners[str(value)]
-        self.query_one("#planner-description", Static).update(planner.description)  # type: ignore[attr-defined]
-        await holder.mount(OptionsForm(planner, id="options-form"))  # type: ignore[arg-type]
+        self.query_one("#planner-description", Static).update(planner.description)
+        await holder.mount(OptionsForm(planner, id="options-form"))
 
     def refresh_view(self) -> None:
         self.query_one(CompareTable).show(self.ws.plans, self.ws.selected)
@@ -114,10 +117,10 @@ class PlanScreen(PvtScreen):
             limit = float(limit_text) if limit_text else None
         except ValueError:
             raise InputError(None, "time limit", "expected seconds, or empty for none") from None
-        defaults = {o.name: o.default for o in planner.options}  # type: ignore[attr-defined]
+        defaults = {o.name: o.default for o in planner.options}
         label = spec_label(name, options, defaults)
         spec = PlannerSpec(label, name, options)
-        return PlanJob(spec, self.ws.inst, self.app.host, seed, limit), label  # type: ignore[attr-defined]
+        return PlanJob(spec, self.ws.inst, self.pvt.host, seed, limit), label
 
     def action_run(self) -> None:
         try:

@@ -26,6 +26,7 @@ def field_id(key: tuple[str, ...]) -> str:
 
 class SiteScreen(PvtScreen):
     AUTO_FOCUS = "#site-list"
+    _form_draft: SiteDraft | None = None  # the draft the form shows
     BINDINGS = [
         Binding("w", "save", "Save & rebuild"),
         Binding("a", "save_as", "Save as…"),
@@ -52,21 +53,21 @@ class SiteScreen(PvtScreen):
         options = [Option(f"{name}", id=str(path)) for name, path in sorted(builtin_sites().items())]
         builtin = {str(p.resolve()) for p in builtin_sites().values()}
         recent = [Option(f"recent: {Path(p).name} ({Path(p).parent.name}/)", id=f"recent:{p}")
-                  for p in self.app.settings.recent_sites  # type: ignore[attr-defined]
+                  for p in self.pvt.settings.recent_sites
                   if Path(p).exists() and p not in builtin]
         box = self.query_one("#site-list", OptionList)
         box.clear_options()
         box.add_options(options + recent)
 
     def refresh_view(self) -> None:
-        draft = self.app.draft  # type: ignore[attr-defined]
+        draft = self.pvt.draft
         if draft is None:
             self.query_one("#form-title", Static).update("No site open: pick one on the left.")
             return
         form = self.query_one("#site-form", VerticalScroll)
-        if getattr(form, "draft", None) is not draft:
+        if self._form_draft is not draft:  # a new site: a new form
             form.remove_children()
-            form.draft = draft  # type: ignore[attr-defined]
+            self._form_draft = draft
             form.mount_all(self._rows(draft))
         self._show_errors(draft)
 
@@ -86,8 +87,8 @@ class SiteScreen(PvtScreen):
             message = draft.error_for(f.key)
             if message:
                 shown.add(f.key)
-            for err in self.query(f"#{field_id(f.key)}-error"):
-                err.update(message)  # type: ignore[attr-defined]
+            for err in self.query(f"#{field_id(f.key)}-error").results(Static):
+                err.update(message)
         where = "built-in site" if _is_builtin(draft.path) else str(draft.path.parent)
         self.query_one("#form-title", Static).update(
             f"[b]{draft.path.name}[/b] ({where})" + ("   (changed, not saved)" if draft.dirty else ""))
@@ -104,16 +105,16 @@ class SiteScreen(PvtScreen):
     @on(OptionList.OptionSelected, "#site-list")
     def _site_chosen(self, event: OptionList.OptionSelected) -> None:
         ident = str(event.option.id)
-        self.app.open_site(ident.removeprefix("recent:"))  # type: ignore[attr-defined]
+        self.pvt.open_site(ident.removeprefix("recent:"))
 
     @on(Input.Submitted, "#site-path")
     def _path_typed(self, event: Input.Submitted) -> None:
         if event.value.strip():
-            self.app.open_site(event.value.strip())  # type: ignore[attr-defined]
+            self.pvt.open_site(event.value.strip())
 
     @on(Input.Changed, ".field-input")
     def _field_changed(self, event: Input.Changed) -> None:
-        draft = self.app.draft  # type: ignore[attr-defined]
+        draft = self.pvt.draft
         key = next(f.key for f in FORM_FIELDS if field_id(f.key) == event.input.id)
         if draft is not None and draft.text(key) != event.value:
             draft.set_text(key, event.value)
@@ -124,7 +125,7 @@ class SiteScreen(PvtScreen):
         self.query_one("#site-list", OptionList).focus()
 
     def _save(self, path: str | None) -> None:
-        draft = self.app.draft  # type: ignore[attr-defined]
+        draft = self.pvt.draft
         if draft is None:
             self.notify("No site open.", severity="warning")
             return
@@ -134,10 +135,10 @@ class SiteScreen(PvtScreen):
             self.notify(exc.message if isinstance(exc, InputError) else str(exc), title="Not saved", severity="error")
             return
         self.notify(f"saved {saved}; rebuilding the world")
-        self.app.open_site(str(saved))  # type: ignore[attr-defined]
+        self.pvt.open_site(str(saved))
 
     def action_save(self) -> None:
-        draft = self.app.draft  # type: ignore[attr-defined]
+        draft = self.pvt.draft
         if draft is not None and _is_builtin(draft.path):
             self.notify("This is a built-in site: save it as a new file (a).", severity="warning")
             return
@@ -162,7 +163,7 @@ class SiteScreen(PvtScreen):
                 self.notify(f"{target} exists; choose another name", severity="error")
                 return
             write_text_atomic(target, template.read_text())
-            self.app.open_site(str(target))  # type: ignore[attr-defined]
+            self.pvt.open_site(str(target))
             self.notify(f"created {target} from {template.name}; edit it, then w saves and rebuilds")
 
         self.app.push_screen(Prompt(f"New site from {template.name}: file to create", placeholder="my-site.yaml"), create)

@@ -11,7 +11,7 @@ from textual.containers import Horizontal, Vertical
 from textual.widgets import Input, Label, Select, Static, Switch
 
 from pvt_app.errors import InputError
-from pvt_app.interfaces import Option, PlannerPlugin
+from pvt_app.optwind.contract import Option, PlannerPlugin
 from pvt_app.planning.run import convert_option
 
 
