@@ -17,7 +17,7 @@ PLUGINS = ["pvt_coarse_basic", "pvt_coarse_geo", "pvt_planner_exact", "pvt_plann
 
 
 def main() -> int:
-    graph = grimp.build_graph("pvt_app", *PLUGINS)
+    graph = grimp.build_graph("pvt_app", *PLUGINS, cache_dir=None)
     digraph = nx.DiGraph()
     core_to_plugin = []
     for module in graph.modules:

@@ -12,9 +12,9 @@ import sys
 from collections.abc import Sequence
 
 from pvt_app.commands import bench, plans, plugins, recon, rover, sun, thresholds, tui, world
-from pvt_app.commands.recon import ReconstructionError
-from pvt_app.commands.register import CommandRegister
 from pvt_app.errors import InputError, PlanError
+from pvt_app.hookspecs import CommandRegister
+from pvt_app.recon.reconstruct import ReconstructionError
 
 #: The core's command modules, in the order `pvt --help` lists them.
 CORE_COMMANDS = (world, plans, plugins, bench, tui, sun, rover, thresholds, recon)

@@ -18,10 +18,9 @@ from typing import Any, Generic, TypeVar
 import pluggy
 
 from pvt_app import hookspecs
-from pvt_app.commands.register import CommandRegister
 from pvt_app.errors import InputError
 from pvt_app.export.contract import PlanExporter
-from pvt_app.hookspecs import Register
+from pvt_app.hookspecs import CommandRegister, Register
 from pvt_app.optwind.contract import PlannerPlugin
 from pvt_app.recon.contract import ReconstructorPlugin
 from pvt_app.rover.contract import RoverDriverPlugin

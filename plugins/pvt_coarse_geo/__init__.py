@@ -3,8 +3,7 @@ digital elevation model trimmed around the feature (`dem`), thesis §6.1–6.2 a
 
 from __future__ import annotations
 
-from pvt_app.commands.register import CommandRegister
-from pvt_app.hookspecs import Register, hookimpl
+from pvt_app.hookspecs import CommandRegister, Register, hookimpl
 from pvt_app.site.contract import CoarseModelPlugin
 from pvt_coarse_geo.dem import DemModel
 from pvt_coarse_geo.outline import GeoOutlineModel

@@ -36,10 +36,9 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from pvt_app.commands.register import CommandRegister
 from pvt_app.errors import InputError, PlanError
 from pvt_app.export.contract import PlanExporter
-from pvt_app.hookspecs import Register, hookimpl
+from pvt_app.hookspecs import CommandRegister, Register, hookimpl
 from pvt_app.optwind.contract import Option, PlannerPlugin, PlanRequest
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop

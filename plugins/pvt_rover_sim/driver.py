@@ -20,6 +20,7 @@ import numpy as np
 from pvt_app.errors import InputError
 from pvt_app.optwind.contract import Option
 from pvt_app.rover.camera import look_at
+from pvt_app.rover.contract import RENDER_VIEW, TRUTH_MESH
 from pvt_app.rover.types import (
     Arrival,
     Capture,
@@ -51,6 +52,8 @@ def parse_fault(text: str | None) -> tuple[str, int] | None:
 class SimRover:
     name = "sim"
     description = "Simulated rover: ray-traced pictures of a rough, textured truth terrain (embree)."
+    #: it renders any view and knows its truth terrain: what `pvt experiment` needs
+    capabilities = (RENDER_VIEW, TRUTH_MESH)
     options = (
         Option("truth", str, "", "a truth mesh file (site metres) instead of the generated terrain"),
         Option("workers", int, 2, "render workers (1 = serial)", minimum=1, maximum=64),
@@ -81,7 +84,7 @@ def mission_truth(mission: RoverMission) -> TruthTerrain:
     detail = float(opts.get("detail", 1.0))
     if detail != 1.0:
         spec = replace(spec, edge_m=spec.edge_m / detail)
-    return truth_terrain(mission.world.model, spec, mission.seed)
+    return truth_terrain(mission.world.model, spec, mission.seed, site=mission.world.loaded)
 
 
 class SimDriver:
@@ -147,12 +150,25 @@ class SimDriver:
         if self.fault_at == ("image", view.stop) and view.stop not in self.lost_at:
             self.lost_at.add(view.stop)
             self._fail(Fault("image", view.stop, f"image of face {view.face} lost (injected)", view.face))
+        capture = self._picture(view, t)
+        self.state = "ready"
+        return capture
+
+    def render_view(self, view: View) -> Capture:
+        """Capability `render_view`: the picture at the view's own time, off the plan's
+        clock and route (the experiment's random views); no fault injection."""
+        return self._picture(view, view.not_before_s)
+
+    def truth_mesh(self) -> Path:
+        """Capability `truth_mesh`: the truth terrain, as written into the run folder."""
+        return Path(self.mission.run_dir) / "truth.ply"
+
+    def _picture(self, view: View, t: float) -> Capture:
         sun = self._sun(t)
         r = look_at(view.camera_center, view.target)
         noise_seed = int(np.random.SeedSequence([self.mission.seed, view.stop, view.face]).generate_state(1)[0])
         picture = self.renderer.render(self.mission.camera, np.array(view.camera_center), r, sun, noise_seed)
         self.images += 1
-        self.state = "ready"
         return Capture(view.stop, view.position, view.face, t, vec3(view.camera_center), mat3(r),
                        picture.image, vec3(sun))
 

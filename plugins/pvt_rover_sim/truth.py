@@ -7,17 +7,18 @@ ground around the feature out to beyond the rover positions. Albedo is a solid (
 texture evaluated at every ray hit (`AlbedoField`), so there is detail at every scale.
 
 Built truths are cached under `$XDG_CACHE_HOME/pvt/truth` (or `~/.cache/pvt/truth`) keyed by
-a hash of the coarse mesh, the ground extent, the seed and the detail settings.
+a hash of the coarse mesh, the ground extent, the seed and the detail settings and, for a
+site's truth, of the site file, every file it references and the plugin versions
+(`pvt_app.files.cache`); an entry that does not read back is rebuilt.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Protocol, cast
+from typing import TYPE_CHECKING, Protocol, cast
 
 import numpy as np
 import trimesh
@@ -25,6 +26,9 @@ from scipy.spatial import cKDTree
 
 from pvt_app.geometry.faces import CoarseModel
 from pvt_rover_sim.noise import fbm
+
+if TYPE_CHECKING:
+    from pvt_app.site.contract import LoadedSite
 
 TRUTH_VERSION = 4  # bump when the construction changes: old cache entries no longer match
 
@@ -275,11 +279,14 @@ def ply_bytes(mesh: trimesh.Trimesh) -> bytes:
 
 
 def cache_dir() -> Path:
-    root = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(root) / "pvt" / "truth"
+    from pvt_app.files.cache import cache_root
+
+    return cache_root("truth")
 
 
-def truth_key(model: CoarseModel, spec: TruthSpec, seed: int) -> str:
+def truth_key(model: CoarseModel, spec: TruthSpec, seed: int, site: LoadedSite | None = None) -> str:
+    """The cache key: the coarse mesh, the spec, the seed and the construction's version and,
+    for a site's truth, the site file, every file it references and the plugin versions."""
     mesh: trimesh.Trimesh = model.mesh  # type: ignore[assignment]
     h = hashlib.sha256()
     h.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
@@ -287,27 +294,48 @@ def truth_key(model: CoarseModel, spec: TruthSpec, seed: int) -> str:
     if model.footprint is not None:
         h.update(np.ascontiguousarray(model.footprint, dtype=np.float64).tobytes())
     h.update(json.dumps({"spec": asdict(spec), "seed": seed, "version": TRUTH_VERSION}, sort_keys=True).encode())
+    if site is not None:
+        from pvt_app.files.cache import product_key
+
+        h.update(product_key(site, spec, spec=asdict(spec), seed=seed, version=TRUTH_VERSION).encode())
     return h.hexdigest()[:20]
 
 
-def truth_terrain(model: CoarseModel, spec: TruthSpec, seed: int, use_cache: bool = True) -> TruthTerrain:
-    """Build (or load from the cache) the truth terrain for a coarse model."""
+def truth_terrain(model: CoarseModel, spec: TruthSpec, seed: int, use_cache: bool = True,
+                  site: LoadedSite | None = None) -> TruthTerrain:
+    """Build (or load from the cache) the truth terrain for a coarse model (of `site`, whose
+    files then key the cache too). An entry that does not read back is rebuilt."""
     size = _size(model.mesh)  # type: ignore[arg-type]
     albedo = albedo_for(spec, seed, size)
-    key = truth_key(model, spec, seed)
+    key = truth_key(model, spec, seed, site)
     path = cache_dir() / f"{key}.ply"
     meta_path = path.with_suffix(".json")
-    if use_cache and path.exists() and meta_path.exists():
-        # force="mesh" makes trimesh return a Trimesh (it types load() as any Geometry)
-        mesh = cast(trimesh.Trimesh, trimesh.load(path, process=False, force="mesh"))
-        return TruthTerrain(mesh, albedo, spec, seed, "cache", json.loads(meta_path.read_text()))
+    if use_cache:
+        cached = _cached(path, meta_path, key)
+        if cached is not None:
+            return TruthTerrain(cached[0], albedo, spec, seed, "cache", cached[1])
     mesh, stats = build_truth(model, spec, seed)
     if use_cache:
         from pvt_app.files.atomic import write_bytes_atomic, write_json_atomic
 
         write_bytes_atomic(path, ply_bytes(mesh))
-        write_json_atomic(meta_path, {**stats, "spec": asdict(spec), "seed": seed})
+        write_json_atomic(meta_path, {**stats, "spec": asdict(spec), "seed": seed, "key": key})
     return TruthTerrain(mesh, albedo, spec, seed, "generated", stats)
+
+
+def _cached(path: Path, meta_path: Path, key: str) -> tuple[trimesh.Trimesh, dict] | None:  # type: ignore[type-arg]
+    """The cached mesh and its stats, or None when missing, of another key, or corrupt."""
+    try:
+        meta = json.loads(meta_path.read_text())
+        if not isinstance(meta, dict) or meta.pop("key", None) != key:
+            return None
+        # force="mesh" makes trimesh return a Trimesh (it types load() as any Geometry)
+        mesh = trimesh.load(path, process=False, force="mesh")
+    except Exception:  # missing, half-written or unreadable: rebuild, never trust
+        return None
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+        return None
+    return mesh, meta
 
 
 def user_truth(path: str | Path, seed: int) -> TruthTerrain:

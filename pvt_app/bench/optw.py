@@ -14,7 +14,6 @@ import argparse
 import os
 import platform
 import statistics
-import sys
 from collections.abc import Callable, Iterable
 from datetime import date
 from importlib.metadata import PackageNotFoundError, version
@@ -24,7 +23,6 @@ from typing import Any
 from pvt_app.bench.optw_files import (
     OPTW_DIR_ENV,
     benchmark_sets,
-    locate_optw,
     read_bks,
     read_ils_reference,
     read_instance,
@@ -295,15 +293,3 @@ def add_bench_optw_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--peers", type=_csv, default=[], help="peer solvers run side by side: pyvrp,ortools")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.add_argument("-o", "--output", help="also write the JSON to this file")
-
-
-def cmd_bench_optw(args: argparse.Namespace) -> int:
-    from pvt_app.commands.output import emit_result
-
-    root = locate_optw(args.root) if args.root is None else Path(args.root)
-    if root is None:
-        raise InputError(None, "ROOT", f"give the optw benchmark folder, or set ${OPTW_DIR_ENV}")
-    result = bench_optw(root, args.planner, args.time_limit, only=args.only, seeds=args.seeds,
-                        peers=args.peers, progress=lambda line: print(line, file=sys.stderr, flush=True))
-    emit_result(result, lambda: bench_optw_text(result), as_json=args.json, output=args.output)
-    return 0

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
 from pvt_app.commands.common import emit
-from pvt_app.commands.register import CommandRegister
+from pvt_app.errors import InputError
+from pvt_app.hookspecs import CommandRegister
 
 
 def cmd_bench_world(args: argparse.Namespace) -> int:
@@ -18,9 +21,17 @@ def cmd_bench_world(args: argparse.Namespace) -> int:
 
 
 def cmd_bench_optw(args: argparse.Namespace) -> int:
-    from pvt_app.bench.optw import cmd_bench_optw as run
+    from pvt_app.bench.optw import bench_optw, bench_optw_text
+    from pvt_app.bench.optw_files import OPTW_DIR_ENV, locate_optw
+    from pvt_app.commands.output import emit_result
 
-    return run(args)
+    root = locate_optw(args.root) if args.root is None else Path(args.root)
+    if root is None:
+        raise InputError(None, "ROOT", f"give the optw benchmark folder, or set ${OPTW_DIR_ENV}")
+    result = bench_optw(root, args.planner, args.time_limit, only=args.only, seeds=args.seeds,
+                        peers=args.peers, progress=lambda line: print(line, file=sys.stderr, flush=True))
+    emit_result(result, lambda: bench_optw_text(result), as_json=args.json, output=args.output)
+    return 0
 
 
 def cmd_bench_sun(args: argparse.Namespace) -> int:

@@ -1,37 +1,36 @@
-"""What several commands share: the site's world and instance from a path or name, printing."""
+"""What several commands share: a site opened once from a path or name, printing."""
 
 from __future__ import annotations
 
 import argparse
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from pvt_app.optwind.instance import Instance
+    from pvt_app.world.project import Project
 
 DEFAULT_SITE = "simple-pit"
 
 
-def load_world(site: str):  # type: ignore[no-untyped-def]
-    from pvt_app.site import load_site
-    from pvt_app.world import build_world
-    from pvt_app.world.instance import world_instance
+def open_project(site: str) -> Project:
+    """The site (file or built-in name) opened once: loaded site, world, instance."""
+    from pvt_app.world.project import open_world
 
-    world = build_world(load_site(site))
-    return world, world_instance(world)
+    return open_world(site)
 
 
-def load_instance(path: str):  # type: ignore[no-untyped-def]
+def load_instance(path: str) -> Instance:
     """An `.optwind.json` file, or a site (file or built-in name) built on the fly."""
     from pvt_app.optwind.instance import load_instance as read_instance
 
     if path.endswith(".json"):
         return read_instance(path)
-    return load_world(path)[1]
+    return open_project(path).instance
 
 
-def site_world(args: argparse.Namespace):  # type: ignore[no-untyped-def]
-    """The site's world and instance, started where `--start` says (as `pvt plan --start`)."""
-    from pvt_app.planning.run import with_start
-
-    world, inst = load_world(args.site)
-    return world, with_start(inst, args.start)
+def site_project(args: argparse.Namespace) -> Project:
+    """`--site` opened, its instance started where `--start` says (as `pvt plan --start`)."""
+    return open_project(args.site).starting_at(args.start)
 
 
 def emit(args: argparse.Namespace, data: dict[str, Any], text: str) -> None:

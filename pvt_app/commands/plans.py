@@ -7,9 +7,9 @@ import json
 import sys
 from typing import Any
 
-from pvt_app.commands.common import DEFAULT_SITE, emit, load_instance, site_world
-from pvt_app.commands.register import CommandRegister
+from pvt_app.commands.common import DEFAULT_SITE, emit, load_instance, site_project
 from pvt_app.errors import InputError
+from pvt_app.hookspecs import CommandRegister
 
 
 def cmd_score(args: argparse.Namespace) -> int:
@@ -120,7 +120,8 @@ def cmd_rehearse(args: argparse.Namespace) -> int:
     from pvt_app.optwind.value import score_plan
     from pvt_app.report.timeline import build_timeline
 
-    world, inst = site_world(args)
+    project = site_project(args)
+    world, inst = project.world, project.instance
     plan = load_plan(args.plan, inst)
     tl = build_timeline(world, inst, plan, score_plan(inst, plan))
     print("step  time (h)  utc                  sun az  sun el  event                                      value %")
@@ -136,7 +137,8 @@ def cmd_export(args: argparse.Namespace) -> int:
     from pvt_app.optwind.plan import load_plan
 
     fmt = format_for(args.output, args.format)
-    world, inst = site_world(args)
+    project = site_project(args)
+    world, inst = project.world, project.instance
     if fmt in ("geojson", "kml"):
         body_ellipsoid(world)  # a site on an unknown body fails before the plan is read
     plan = load_plan(args.plan, inst)
@@ -149,7 +151,8 @@ def cmd_report(args: argparse.Namespace) -> int:
     from pvt_app.optwind.plan import load_plan
     from pvt_app.report import write_report
 
-    world, inst = site_world(args)
+    project = site_project(args)
+    world, inst = project.world, project.instance
     path = write_report(world, inst, load_plan(args.plan, inst), args.output)
     print(f"wrote {path} (figures beside it)")
     return 0
@@ -158,7 +161,8 @@ def cmd_report(args: argparse.Namespace) -> int:
 def cmd_view(args: argparse.Namespace) -> int:
     from pvt_app.viewer import MODES, SceneViewer
 
-    world, inst = site_world(args)
+    project = site_project(args)
+    world, inst = project.world, project.instance
     plan = score = None
     if args.plan:
         from pvt_app.optwind.plan import load_plan

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from pvt_app.commands.register import CommandRegister
+from pvt_app.hookspecs import CommandRegister
 
 
 def cmd_planners(args: argparse.Namespace) -> int:

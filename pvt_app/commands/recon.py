@@ -6,14 +6,15 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+from pvt_app.commands.common import open_project
 from pvt_app.commands.output import emit_result
-from pvt_app.commands.register import CommandRegister
 from pvt_app.errors import InputError
+from pvt_app.hookspecs import CommandRegister
+from pvt_app.recon.reconstruct import ReconstructionError, run_reconstructor
 
-if TYPE_CHECKING:
-    from pvt_app.plugins import PluginHost
+__all__ = ["ReconstructionError", "add_commands", "run_reconstructor"]
 
 
 def parse_thresholds(text: str, source: str = "--thresholds") -> tuple[float, ...]:
@@ -24,25 +25,6 @@ def parse_thresholds(text: str, source: str = "--thresholds") -> tuple[float, ..
     if not values or min(values) <= 0:
         raise InputError(None, source, f"expected positive distances in metres, got {text!r}")
     return values
-
-
-def run_reconstructor(name: str, run_dir: str | Path, out_dir: str | Path, host: PluginHost | None = None,
-                      **options: Any) -> dict[str, Any]:
-    """Look up a reconstructor plugin and run it; a failure inside the plugin becomes a
-    one-line `ReconstructionError` naming it."""
-    from pvt_app.plugins import RECONSTRUCTORS, default_host
-
-    plugin = (host or default_host()).one(RECONSTRUCTORS, name, None, "--reconstructor")
-    try:
-        return plugin.reconstruct(str(run_dir), str(out_dir), **options)
-    except InputError:
-        raise
-    except Exception as exc:
-        raise ReconstructionError(f"{name}: {exc}") from exc
-
-
-class ReconstructionError(Exception):
-    """A reconstructor failed; the session goes on."""
 
 
 def reconstruction_text(result: dict[str, Any], out_dir: str) -> str:
@@ -99,7 +81,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 def cmd_experiment(args: argparse.Namespace) -> int:
     from pvt_app.recon.experiment import experiment_text, planned_vs_random
 
-    result = planned_vs_random(args.site, trials=args.trials, seed=args.seed, planner=args.planner,
+    result = planned_vs_random(open_project(args.site), driver=args.driver, reconstructor=args.reconstructor,
+                               trials=args.trials, seed=args.seed, planner=args.planner,
                                pixels=args.pixels, workdir=args.workdir, max_features=args.max_features,
                                tau_m=args.tau, progress=None if args.json else lambda m: print(m, file=sys.stderr))
     emit_result(result, lambda: experiment_text(result), as_json=args.json, output=args.output, announce=False)
@@ -109,8 +92,9 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 def cmd_bench_recon(args: argparse.Namespace) -> int:
     from pvt_app.recon.bench import bench_recon, bench_recon_text
 
-    result = bench_recon(args.site, [int(n) for n in args.images.split(",")], args.pixels, args.repeat,
-                         args.workdir, max_features=args.max_features)
+    result = bench_recon(open_project(args.site), [int(n) for n in args.images.split(",")], args.pixels, args.repeat,
+                         args.workdir, max_features=args.max_features, driver=args.driver,
+                         reconstructor=args.reconstructor)
     emit_result(result, lambda: bench_recon_text(result), as_json=args.json, output=args.output, announce=False)
     return 0
 
@@ -161,6 +145,7 @@ def add_commands(commands: CommandRegister) -> None:
     sp.add_argument("--tau", type=float, help="3D resolution τ (m); a face is reconstructed when half its truth "
                     "surface is within 2τ of a model point (default: see docs/experiments.md)")
     sp.add_argument("--workdir", help="keep runs and models here (default a temporary folder)")
+    _backend_arguments(sp)
     sp.add_argument("--json", action="store_true")
     sp.add_argument("-o", "--output", help="also write the JSON here")
 
@@ -171,5 +156,14 @@ def add_commands(commands: CommandRegister) -> None:
     bp.add_argument("--repeat", type=int, default=1, help="runs per count; medians are reported")
     bp.add_argument("--max-features", type=int, default=4096)
     bp.add_argument("--workdir")
+    _backend_arguments(bp)
     bp.add_argument("--json", action="store_true")
     bp.add_argument("-o", "--output")
+
+
+def _backend_arguments(sp: argparse.ArgumentParser) -> None:
+    """`--driver` and `--reconstructor`: plugins of the host, chosen by name."""
+    sp.add_argument("--driver", default="sim",
+                    help="rover driver that takes the pictures (default sim); it must render views off the plan "
+                         "and give its truth mesh")
+    sp.add_argument("--reconstructor", default="colmap", help="reconstructor plugin (default colmap)")

@@ -7,9 +7,9 @@ import json
 import sys
 from typing import Any
 
-from pvt_app.commands.common import DEFAULT_SITE
-from pvt_app.commands.register import CommandRegister
+from pvt_app.commands.common import DEFAULT_SITE, open_project
 from pvt_app.errors import InputError
+from pvt_app.hookspecs import CommandRegister
 
 
 def _driver_option(text: str) -> tuple[str, Any]:
@@ -23,6 +23,7 @@ def _driver_option(text: str) -> tuple[str, Any]:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
+    from pvt_app.optwind.plan import load_plan
     from pvt_app.rover.execute import parse_pixels, simulate
 
     options: dict[str, Any] = dict(_driver_option(text) for text in args.option or [])
@@ -30,7 +31,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         value = getattr(args, name)
         if value is not None:
             options[name] = value
-    outcome = simulate(args.plan, args.site, args.output, driver_name=args.driver, seed=args.seed,
+    project = open_project(args.site)
+    plan = load_plan(args.plan, project.instance)
+    outcome = simulate(project, plan, args.output, plan_path=args.plan, driver_name=args.driver, seed=args.seed,
                        pixels=parse_pixels(args.pixels), options=options, overwrite=args.overwrite,
                        progress=None if args.quiet else (lambda line: print(line, file=sys.stderr)))
     faults = "".join(f"\n  fault: {f['kind']} at stop {f['stop']}: {f['message']}" for f in outcome.faults)

@@ -6,8 +6,8 @@ import argparse
 import sys
 
 from pvt_app.commands.common import emit
-from pvt_app.commands.register import CommandRegister
 from pvt_app.errors import InputError
+from pvt_app.hookspecs import CommandRegister
 
 
 def add_sun_arguments(sp: argparse.ArgumentParser) -> None:

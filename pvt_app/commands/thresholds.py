@@ -1,4 +1,5 @@
-"""`pvt thresholds …` (the calculator) and `pvt thresholds lab …` (the in-silico lab)."""
+"""`pvt thresholds …`: the Chapter 4 calculator (`pvt thresholds lab`, the in-silico lab,
+comes with the simulated rover plugin, whose renderer it uses)."""
 
 from __future__ import annotations
 
@@ -6,8 +7,8 @@ import argparse
 import json
 from pathlib import Path
 
-from pvt_app.commands.register import CommandRegister
 from pvt_app.errors import InputError
+from pvt_app.hookspecs import CommandRegister
 
 
 def add_thresholds_arguments(sp: argparse.ArgumentParser) -> None:
@@ -37,11 +38,7 @@ def add_thresholds_arguments(sp: argparse.ArgumentParser) -> None:
 
 
 def cmd_thresholds(args: argparse.Namespace) -> int:
-    """Run the calculator (or the lab when `pvt thresholds lab` was given)."""
-    if getattr(args, "thresholds_command", None) == "lab":
-        from pvt_app.thresholds.lab_cli import cmd_lab
-
-        return cmd_lab(args)
+    """Run the calculator."""
     from pvt_app.thresholds.calculator import calculate, report_text
 
     loaded = _load_site(args.site)
@@ -116,11 +113,3 @@ def add_commands(commands: CommandRegister) -> None:
     sp = commands.add("thresholds", cmd_thresholds,
                       "Chapter 4 calculator: thresholds from camera, resolution and lab data")
     add_thresholds_arguments(sp)
-    lab = commands.add("lab", None, "in-silico Appendix A lab: render, count SIFT features, fit eq. 4.3",
-                       group="thresholds",
-                       description="Render a patch of truth terrain over view and sun angles, count and match "
-                       "SIFT features, fit eq. 4.3's k values and the §4.4.2 detectability surface.")
-    lab.set_defaults(func=cmd_thresholds)
-    from pvt_app.thresholds.lab_cli import add_lab_arguments
-
-    add_lab_arguments(lab)

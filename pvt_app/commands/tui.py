@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from pvt_app.commands.register import CommandRegister
 from pvt_app.errors import InputError
+from pvt_app.hookspecs import CommandRegister
 
 
 def cmd_tui(args: argparse.Namespace) -> int:

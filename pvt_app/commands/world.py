@@ -6,9 +6,9 @@ import argparse
 import json
 from pathlib import Path
 
-from pvt_app.commands.common import DEFAULT_SITE, emit, load_world
-from pvt_app.commands.register import CommandRegister
+from pvt_app.commands.common import DEFAULT_SITE, emit, open_project
 from pvt_app.errors import InputError
+from pvt_app.hookspecs import CommandRegister
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
@@ -18,7 +18,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from pvt_app.planning.run import run_planner
     from pvt_app.world.summary import world_text
 
-    world, inst = load_world(args.site)
+    project = open_project(args.site)
+    world, inst = project.world, project.instance
     print(world_text(world, inst))
     result = run_planner(args.planner, inst, time_limit_s=60)
     plan, score = result.plan, result.score
@@ -36,7 +37,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
 def cmd_world(args: argparse.Namespace) -> int:
     from pvt_app.world.summary import world_json, world_text
 
-    world, inst = load_world(args.site)
+    project = open_project(args.site)
+    world, inst = project.world, project.instance
     emit(args, world_json(world, inst), world_text(world, inst))
     return 0
 
@@ -44,7 +46,7 @@ def cmd_world(args: argparse.Namespace) -> int:
 def cmd_instance(args: argparse.Namespace) -> int:
     from pvt_app.files.atomic import write_json_atomic
 
-    _, inst = load_world(args.site)
+    inst = open_project(args.site).instance
     write_json_atomic(args.output, inst.to_json())
     print(f"wrote {args.output}: {inst.n_faces} faces, {inst.n_positions} positions, "
           f"{inst.n_divisions} divisions (instance {inst.hash})")

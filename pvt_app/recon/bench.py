@@ -1,23 +1,32 @@
 """`pvt bench recon`: how long the pycolmap reconstruction takes for N images.
 
-The images are rendered once by the simulated rover: N views drawn (seed 0) from the
+The images are rendered once by the rover driver (`--driver`, default the simulated rover;
+reconstructed by `--reconstructor`, default colmap): N views drawn (seed 0) from the
 (division, position, face) nodes where a face is visible and lit, at the given pixel
 count. Each image count is then reconstructed (SfM route, exhaustive matching, 2 threads,
 then the dense step) `repeat` times and the median wall-clock and CPU times (all threads
 of the process) reported with the dense step's share, the images registered and the
 points made (dense, and sparse). With `--workdir`, a rendering
-of the same views left there by an earlier run is reused.
+left there by an earlier run is reused when its product key matches: the same site file and
+files it references, the same plugin versions, views and pixels (`pvt_app.files.cache`).
 """
 
 from __future__ import annotations
 
+import json
 import statistics
 import tempfile
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from pvt_app.errors import InputError
+
+if TYPE_CHECKING:
+    from pvt_app.recon.experiment import Backends
+    from pvt_app.world.project import Project
 
 
 def bench_views(world: Any, n: int, seed: int = 0) -> list[tuple[int, int, int]]:
@@ -31,65 +40,70 @@ def bench_views(world: Any, n: int, seed: int = 0) -> list[tuple[int, int, int]]
     return [nodes[i] for i in picked]
 
 
-def bench_recon(site: str, counts: list[int], pixels: str, repeat: int = 1, workdir: str | None = None,
-                max_features: int = 4096) -> dict[str, Any]:
+def bench_recon(project: Project, counts: list[int], pixels: str, repeat: int = 1, workdir: str | None = None,
+                max_features: int = 4096, driver: str = "sim", reconstructor: str = "colmap") -> dict[str, Any]:
+    from pvt_app.recon.experiment import Backends
+
+    backends = Backends(project, driver, reconstructor)
     if workdir is None:
         with tempfile.TemporaryDirectory(prefix="pvt-bench-recon-") as tmp:
-            return _bench(site, counts, pixels, repeat, Path(tmp), max_features)
-    return _bench(site, counts, pixels, repeat, Path(workdir), max_features)
+            return _bench(backends, counts, pixels, repeat, Path(tmp), max_features)
+    return _bench(backends, counts, pixels, repeat, Path(workdir), max_features)
 
 
-def _bench(site: str, counts: list[int], pixels: str, repeat: int, work: Path, max_features: int) -> dict[str, Any]:
-    from pvt_recon_colmap.pipeline import reconstruct_run
-
+def _bench(backends: Backends, counts: list[int], pixels: str, repeat: int, work: Path,
+           max_features: int) -> dict[str, Any]:
+    from pvt_app.files.cache import product_key
     from pvt_app.optwind.plan import Plan
     from pvt_app.optwind.value import score_plan
     from pvt_app.recon.experiment import render_random_views
+    from pvt_app.recon.reconstruct import run_reconstructor
+    from pvt_app.rover.contract import RENDER_VIEW
     from pvt_app.rover.execute import parse_pixels
-    from pvt_app.site import load_site
-    from pvt_app.world import build_world
-    from pvt_app.world.instance import world_instance
 
-    world = build_world(load_site(site))
-    inst = world_instance(world)
+    project = backends.project
+    world, inst = project.world, project.instance
     plan = Plan(())
     views = bench_views(world, max(counts))
+    driver = backends.driver_plugin((RENDER_VIEW,), "the reconstruction benchmark")
+    # a kept --workdir's pictures are reused only if made from the same site files, plugins and views
+    key = product_key(project.loaded, driver, views=views, pixels=pixels, seed=0)
     t0 = time.perf_counter()
-    names = _rendered(work / "run", views, pixels)
+    names = _rendered(work / "run", key)
     if names is None:
-        names = render_random_views(world, inst, plan, score_plan(inst, plan), 0, parse_pixels(pixels), views,
-                                    work / "run", None)
+        names = render_random_views(backends, plan, score_plan(inst, plan), 0, parse_pixels(pixels), views,
+                                    work / "run", None, meta={"product_key": key})
     render_s = time.perf_counter() - t0
     rows = []
     for n in counts:
         runs, cpu = [], []
         for _ in range(repeat):
             c0 = time.process_time()  # all threads of this process: independent of other load
-            runs.append(reconstruct_run(work / "run", work / f"model{n}", images=names[:n], max_features=max_features))
+            runs.append(run_reconstructor(backends.reconstructor, work / "run", work / f"model{n}", project.host,
+                                          images=names[:n], max_features=max_features))
             cpu.append(time.process_time() - c0)
         rows.append({"images": n, "median_s": statistics.median(r["seconds"] for r in runs),
                      "seconds": [r["seconds"] for r in runs], "median_cpu_s": statistics.median(cpu),
-                     "median_dense_s": statistics.median(r["dense_seconds"] for r in runs),
+                     "median_dense_s": statistics.median(r.get("dense_seconds", 0.0) for r in runs),
                      "registered": runs[-1]["registered_images"], "points": runs[-1]["points"],
-                     "sparse_points": runs[-1]["sparse_points"]})
-    return {"site": site, "pixels": pixels, "max_features": max_features, "threads": 2, "repeat": repeat,
+                     "sparse_points": runs[-1].get("sparse_points", runs[-1]["points"])})
+    return {"site": project.name, "pixels": pixels, "max_features": max_features, "threads": 2, "repeat": repeat,
             "render_s": render_s, "rows": rows}
 
 
-def _rendered(run_dir: Path, views: list[tuple[int, int, int]], pixels: str) -> list[str] | None:
-    """The image names of an earlier rendering of the same views in `run_dir` (a kept
-    `--workdir`), or None."""
-    import json
-
+def _rendered(run_dir: Path, key: str) -> list[str] | None:
+    """The image names of an earlier, complete rendering in `run_dir` (a kept `--workdir`)
+    made under the same product key, or None (missing, other key, or unreadable)."""
     from pvt_app.recon.runfile import load_run
 
-    if not (run_dir / "run.json").is_file():
+    try:
+        meta = json.loads((run_dir / "run.json").read_text())
+        if meta.get("product_key") != key or meta.get("status") != "complete":
+            return None
+        names = [c.image for c in load_run(run_dir).captures]
+    except (OSError, ValueError, KeyError, InputError):
         return None
-    run = load_run(run_dir)
-    meta = json.loads((run_dir / "run.json").read_text())
-    same = [(c.face, c.stop) for c in run.captures] == [(f, k) for k, (f, _, _) in enumerate(views)]
-    size = f"{meta['camera']['width']}x{meta['camera']['height']}"
-    return [c.image for c in run.captures] if same and size == pixels else None
+    return names if all((run_dir / n).is_file() for n in names) else None
 
 
 def bench_recon_text(result: dict[str, Any]) -> str:

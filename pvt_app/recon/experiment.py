@@ -1,7 +1,8 @@
 """The experiment of thesis §7.2: for each face, its two planned views versus two views
 drawn at random from the nodes that see it, each pair reconstructed on its own.
 
-1. Plan the site (`--planner`), simulate the plan once with the simulated rover.
+1. Plan the site (`--planner`), execute the plan once with the rover driver (`--driver`,
+   default the simulated rover; it must render views off the plan and give its truth mesh).
 2. Target faces: faces the plan images twice as a valid stereo pair (a view scored
    "stereo pair"); the planned pair is that view and the face's first view.
 3. For each target face and each of `trials` trials, draw two distinct nodes (division,
@@ -34,17 +35,29 @@ from __future__ import annotations
 import tempfile
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from pvt_app.errors import PlanError
+from pvt_app.errors import InputError, PlanError
+from pvt_app.plugins import ROVER_DRIVERS
 from pvt_app.recon.faces import assign_to_faces, default_band_m, near_face
 from pvt_app.recon.metrics import distances_to_points, f_score
 from pvt_app.recon.plyio import read_points_ply
 from pvt_app.recon.refine import refine_onto_truth
+from pvt_app.rover.contract import (
+    RENDER_VIEW,
+    TRUTH_MESH,
+    RoverDriverPlugin,
+    ViewRenderer,
+    require_capabilities,
+)
+
+if TYPE_CHECKING:
+    from pvt_app.world.project import Project
 
 Progress = Callable[[str], None] | None
 #: ICP reach for the refined score, in τ: takes out misplacements of a few τ, no more.
@@ -169,11 +182,26 @@ def _seen_and_lit(rays: Any, samples: np.ndarray, normals: np.ndarray, view: Any
     return inside & clear & facing & ~shadowed
 
 
-def _reconstruct_pair(run_dir: Path, images: list[str], out: Path, max_features: int) -> dict[str, Any]:
-    from pvt_recon_colmap.pipeline import reconstruct_run
+@dataclass(frozen=True)
+class Backends:
+    """The project (site, world, instance, host) and the driver and reconstructor names."""
 
-    return reconstruct_run(run_dir, out, route="sfm", images=images, max_features=max_features,
-                           also_known_poses=True)
+    project: Project
+    driver: str = "sim"
+    reconstructor: str = "colmap"
+
+    def reconstruct(self, run_dir: Path, images: list[str], out: Path, max_features: int) -> dict[str, Any]:
+        """One model from `images` of a run: SfM, and the known-pose triangulation beside it."""
+        from pvt_app.recon.reconstruct import run_reconstructor
+
+        return run_reconstructor(self.reconstructor, run_dir, out, self.project.host, route="sfm", images=images,
+                                 max_features=max_features, also_known_poses=True)
+
+    def driver_plugin(self, needs: tuple[str, ...], purpose: str) -> RoverDriverPlugin:
+        """The driver, refused in one line unless it has the capabilities `needs`."""
+        plugin = self.project.host.one(ROVER_DRIVERS, self.driver, None, "--driver")
+        require_capabilities(plugin, needs, purpose)
+        return plugin
 
 
 def _outcome(recon: dict[str, Any], scorer: FaceScorer, model_dir: Path, face: int) -> dict[str, Any]:
@@ -183,36 +211,42 @@ def _outcome(recon: dict[str, Any], scorer: FaceScorer, model_dir: Path, face: i
     points = read_points_ply(model_dir / "points.ply") if sfm_ok else np.zeros((0, 3))
     scored = scorer.score(points, face)
     errors = [im["position_error_m"] for im in recon.get("images", [])]
-    known = read_points_ply(model_dir / "known-poses" / "points.ply")
+    known_file = model_dir / "known-poses" / "points.ply"  # a reconstructor may not write one
+    known = read_points_ply(known_file) if known_file.is_file() else np.zeros((0, 3))
     return {"sfm": sfm_ok, "registered": recon["registered_images"], "points": recon["points"],
             "max_position_error_m": max(errors) if errors else None, **scored,
             "known_poses": {"points": int(len(known)), **scorer.score(known, face)}}
 
 
-def render_random_views(world: Any, inst: Any, plan: Any, score: Any, seed: int, pixels: Any,
-                        views: list[tuple[int, int, int]], out: Path, progress: Progress) -> list[str]:
-    """Render (face, division, position) views with the simulated rover into a run
+def render_random_views(backends: Backends, plan: Any, score: Any, seed: int, pixels: Any,
+                        views: list[tuple[int, int, int]], out: Path, progress: Progress,
+                        meta: dict[str, Any] | None = None) -> list[str]:
+    """Render (face, division, position) views with the driver's `render_view` into a run
     directory `out`; returns the image names in order."""
-    from pvt_rover_sim.driver import SimRover
-
-    from pvt_app.rover.execute import site_camera, utc_at
+    from pvt_app.rover.execute import checked_options, site_camera, truth_record, utc_at
     from pvt_app.rover.runlog import RunLogWriter
     from pvt_app.rover.types import RoverMission, View, vec3
 
+    plugin = backends.driver_plugin((RENDER_VIEW,), "views off the plan")
+    world, inst = backends.project.world, backends.project.instance
     camera = site_camera(world.site, pixels)
     writer = RunLogWriter(out, overwrite=True)
-    mission = RoverMission(world, inst, plan, score, camera, seed, {"workers": 1}, writer.dir)
-    driver = SimRover().open(mission)
+    serial = {"workers": 1} if any(o.name == "workers" for o in plugin.options) else {}
+    mission = RoverMission(world, inst, plan, score, camera, seed, checked_options(plugin, serial), writer.dir)
+    driver = plugin.open(mission)
     names = []
     try:
+        if not isinstance(driver, ViewRenderer):
+            raise InputError(None, "--driver", f"rover driver {plugin.name!r} declares render_view, but its run has "
+                             "no render_view(view) method")
         writer.begin({"site": str(Path(world.loaded.path).resolve()), "plan": None, "instance_hash": inst.hash,
-                      "driver": "sim", "seed": seed, "experiment": "planned-vs-random", **driver.describe()}, camera)
+                      "driver": plugin.name, "seed": seed, "experiment": "planned-vs-random", **driver.describe(),
+                      **truth_record(driver, writer.dir), **(meta or {})}, camera)
         for k, (face, division, position) in enumerate(views):
             t = float(np.mean(world.division_bounds(division)))
             view = View(k, position, face, t, vec3(world.cameras[position]), vec3(world.faces.center[face]),
                         vec3(world.faces.normal[face]))
-            driver.clock = 0.0  # views are taken out of time order; each at its own division's centre
-            names.append(writer.capture(driver.capture(view), utc_at(world.site, t)))
+            names.append(writer.capture(driver.render_view(view), utc_at(world.site, t)))
             if progress:
                 progress(f"rendered random view {k + 1}/{len(views)}: face {face}, division {division}, position {position}")
         writer.finish("complete")
@@ -221,33 +255,35 @@ def render_random_views(world: Any, inst: Any, plan: Any, score: Any, seed: int,
     return names
 
 
-def planned_vs_random(site: str, trials: int = 10, seed: int = 1, planner: str = "tointrep",
+def planned_vs_random(project: Project, trials: int = 10, seed: int = 1, planner: str = "tointrep",
                       pixels: str | None = None, workdir: str | None = None, max_features: int = 4096,
-                      tau_m: float | None = None, progress: Progress = None) -> dict[str, Any]:
-    """Run the experiment; see the module docstring. Returns the JSON of
+                      tau_m: float | None = None, progress: Progress = None, driver: str = "sim",
+                      reconstructor: str = "colmap") -> dict[str, Any]:
+    """Run the experiment on an opened site with the project host's `driver` and
+    `reconstructor`; see the module docstring. Returns the JSON of
     `pvt experiment planned-vs-random`."""
     started = time.perf_counter()
+    backends = Backends(project, driver, reconstructor)
+    backends.driver_plugin((RENDER_VIEW, TRUTH_MESH), "the planned-vs-random experiment")  # refused up front
     if workdir is None:
         with tempfile.TemporaryDirectory(prefix="pvt-experiment-") as tmp:
-            return _experiment(site, trials, seed, planner, pixels, Path(tmp), max_features, tau_m, progress, started)
-    return _experiment(site, trials, seed, planner, pixels, Path(workdir), max_features, tau_m, progress, started)
+            return _experiment(backends, trials, seed, planner, pixels, Path(tmp), max_features, tau_m, progress,
+                               started)
+    return _experiment(backends, trials, seed, planner, pixels, Path(workdir), max_features, tau_m, progress, started)
 
 
-def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | None, work: Path,
+def _experiment(backends: Backends, trials: int, seed: int, planner: str, pixels: str | None, work: Path,
                 max_features: int, tau_m: float | None, progress: Progress, started: float) -> dict[str, Any]:
     from pvt_app.files.atomic import write_json_atomic
-    from pvt_app.optwind.plan import plan_to_dict
+    from pvt_app.optwind.plan import load_plan, plan_to_dict
     from pvt_app.planning.run import run_planner
     from pvt_app.recon.runfile import load_run
     from pvt_app.rover.execute import parse_pixels, simulate
-    from pvt_app.site import load_site
-    from pvt_app.world import build_world
-    from pvt_app.world.instance import world_instance
 
     say = progress or (lambda _m: None)
-    world = build_world(load_site(site))
-    inst = world_instance(world)
-    result = run_planner(planner, inst, seed=seed, time_limit_s=60)
+    project = backends.project
+    site, world, inst = project.name, project.world, project.instance
+    result = run_planner(planner, inst, seed=seed, time_limit_s=60, host=project.host)
     plan_path = work / "plan.json"
     write_json_atomic(plan_path, plan_to_dict(result.plan, result.instance))
     size = parse_pixels(pixels)
@@ -256,7 +292,8 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
                         "as a valid stereo pair, so there is nothing to compare; check the site's relative view "
                         "limits against its positions (`pvt world` reports the achievable value)")
     say(f"planned with {result.label}: value {result.score.value_pct:.1f} %; simulating")
-    simulate(plan_path, site, work / "planned", seed=seed, pixels=size, overwrite=True)
+    simulate(project, load_plan(plan_path, inst), work / "planned", plan_path=plan_path, driver_name=backends.driver,
+             seed=seed, pixels=size, overwrite=True)
     run = load_run(work / "planned")
     pairs = planned_pairs(result.score)
     stops = result.score.stops
@@ -270,8 +307,8 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
         nodes = seeing_nodes(world, face)
         draws[face] = [tuple(nodes[i] for i in rng.choice(len(nodes), 2, replace=False)) for _ in range(trials)]
     flat = [(face, t, pos) for face in sorted(draws) for pair in draws[face] for (t, pos) in pair]
-    random_names = render_random_views(world, inst, result.plan, result.score, seed, size, flat,
-                                       work / "random", progress)
+    random_names = render_random_views(backends, result.plan, result.score, seed, size, flat, work / "random",
+                                       progress)
     planned_capture = {c.image: c for c in run.captures}
     random_capture = {c.image: c for c in load_run(work / "random").captures}
     intrinsics = run.intrinsics()
@@ -281,14 +318,14 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
         if len(names) < 2:  # the rover lost one of the planned pictures: no planned pair to test
             continue
         model_dir = work / "models" / f"planned_f{face:03d}"
-        planned = _outcome(_reconstruct_pair(run.root, names, model_dir, max_features), scorer, model_dir, face)
+        planned = _outcome(backends.reconstruct(run.root, names, model_dir, max_features), scorer, model_dir, face)
         planned["observable"] = scorer.observable(face, [planned_capture[n] for n in names], intrinsics)
         say(f"face {face} planned: sfm {planned['sfm']}, coverage {planned['coverage']:.2f}")
         randoms = []
         for trial in range(trials):
             k = 2 * (i * trials + trial)
             model_dir = work / "models" / f"random_f{face:03d}_t{trial:02d}"
-            outcome = _outcome(_reconstruct_pair(work / "random", random_names[k:k + 2], model_dir, max_features),
+            outcome = _outcome(backends.reconstruct(work / "random", random_names[k:k + 2], model_dir, max_features),
                                scorer, model_dir, face)
             outcome["observable"] = scorer.observable(face, [random_capture[n] for n in random_names[k:k + 2]],
                                                       intrinsics)
@@ -297,13 +334,13 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
             say(f"face {face} random {trial}: sfm {outcome['sfm']}, coverage {outcome['coverage']:.2f}")
         rows.append({"face": face, "planned_views": names, "planned": planned, "random": randoms})
     whole_dir = work / "models" / "whole"
-    whole_recon = _reconstruct_pair(run.root, [c.image for c in run.captures], whole_dir, max_features)
+    whole_recon = backends.reconstruct(run.root, [c.image for c in run.captures], whole_dir, max_features)
     whole_points = read_points_ply(whole_dir / "points.ply") if whole_recon["registered_images"] >= 2 else np.zeros((0, 3))
     whole = {"registered_images": whole_recon["registered_images"], "input_images": whole_recon["input_images"],
              "points": whole_recon["points"],
              "faces": {str(face): scorer.score(whole_points, face) for face in sorted(pairs)}}
     return {
-        "site": site, "planner": result.label, "trials": trials, "seed": seed, "tau_m": tau,
+        "site": site, "driver": backends.driver, "reconstructor": backends.reconstructor, "planner": result.label, "trials": trials, "seed": seed, "tau_m": tau,
         "criterion": (f"reconstructed: >= 50% of the face's truth surface within 2*tau = {2 * tau:.4g} m of a model "
                       f"point; refined: after rigid ICP of the face's neighbourhood onto the truth "
                       f"(reach {REFINE_REACH_TAU:g} tau)"),

@@ -11,14 +11,19 @@ import datetime as dt
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from pvt_app.errors import InputError
 from pvt_app.rover.camera import PinholeCamera
+from pvt_app.rover.contract import RoverDriver, RoverDriverPlugin, TruthSource
 from pvt_app.rover.runlog import RunLogWriter
 from pvt_app.rover.types import Leg, RoverFault, RoverMission, View, vec3
+
+if TYPE_CHECKING:
+    from pvt_app.optwind.plan import Plan
+    from pvt_app.world.project import Project
 
 
 @dataclass(frozen=True)
@@ -132,42 +137,47 @@ def site_camera(site: Any, pixels: tuple[int, int] | None = None) -> PinholeCame
     return PinholeCamera.from_fov(tuple(site.camera.fov_deg), pixels or tuple(site.camera.pixels))
 
 
-def simulate(plan_path: str | Path, site_name: str, out: str | Path, *, driver_name: str = "sim",
-             seed: int = 0, pixels: tuple[int, int] | None = None, options: dict[str, Any] | None = None,
-             overwrite: bool = False, host: Any = None, progress: Callable[[str], None] | None = None) -> RunOutcome:
-    """Load the site and plan, open the driver and execute the plan into `out`."""
-    from pvt_app.optwind.plan import load_plan
+def simulate(project: Project, plan: Plan, out: str | Path, *, plan_path: str | Path | None = None,
+             driver_name: str = "sim", seed: int = 0, pixels: tuple[int, int] | None = None,
+             options: dict[str, Any] | None = None, overwrite: bool = False,
+             progress: Callable[[str], None] | None = None) -> RunOutcome:
+    """Open the driver `driver_name` of the project's host and execute `plan` (made for the
+    project's instance; `plan_path` is where it was read from, for run.json) into `out`."""
     from pvt_app.optwind.value import score_plan
-    from pvt_app.plugins import ROVER_DRIVERS, default_host
-    from pvt_app.site import load_site
-    from pvt_app.world import build_world
-    from pvt_app.world.instance import world_instance
+    from pvt_app.plugins import ROVER_DRIVERS
 
-    host = host or default_host()
-    plugin = host.one(ROVER_DRIVERS, driver_name, None, "--driver")
-    options = _checked_options(plugin, options or {})
-    loaded = load_site(site_name, host)
-    world = build_world(loaded)
-    inst = world_instance(world)
-    plan = load_plan(plan_path, inst)
+    plugin = project.host.one(ROVER_DRIVERS, driver_name, None, "--driver")
+    options = checked_options(plugin, options or {})
+    inst = project.instance
     if plan.instance_hash is None:
         raise InputError(plan_path, "instance_hash", f"expected the hash of the instance the plan was made for ({inst.hash})")
     score = score_plan(inst, plan)
-    camera = site_camera(world.site, pixels)
+    camera = site_camera(project.site, pixels)
     writer = RunLogWriter(out, overwrite=overwrite)
-    mission = RoverMission(world, inst, plan, score, camera, seed, options, writer.dir)
+    mission = RoverMission(project.world, inst, plan, score, camera, seed, options, writer.dir)
     planned_stops(mission)  # refuses unreachable legs before anything is written
-    meta = {"site": str(Path(loaded.path).resolve()), "plan": str(Path(plan_path).resolve()),
+    meta = {"site": str(Path(project.loaded.path).resolve()),
+            "plan": None if plan_path is None else str(Path(plan_path).resolve()),
             "instance_hash": inst.hash, "driver": driver_name, "seed": seed}
     driver = plugin.open(mission)
     try:
-        writer.begin({**meta, **driver.describe()}, camera)
+        writer.begin({**meta, **driver.describe(), **truth_record(driver, writer.dir)}, camera)
         return execute(mission, driver, writer, progress)
     finally:
         driver.close()
 
 
-def _checked_options(plugin: Any, given: dict[str, Any]) -> dict[str, Any]:
+def truth_record(driver: RoverDriver, run_dir: Path) -> dict[str, str]:
+    """run.json's `truth` from a driver with the `truth_mesh` capability (relative to the
+    run when it lies inside it); nothing for a driver without it."""
+    if not isinstance(driver, TruthSource):
+        return {}
+    mesh = Path(driver.truth_mesh()).resolve()
+    root = Path(run_dir).resolve()
+    return {"truth": str(mesh.relative_to(root) if mesh.is_relative_to(root) else mesh)}
+
+
+def checked_options(plugin: RoverDriverPlugin, given: dict[str, Any]) -> dict[str, Any]:
     """The driver's options with defaults filled in; types and bounds checked."""
     known = {o.name: o for o in getattr(plugin, "options", ())}
     out = {name: o.default for name, o in known.items()}

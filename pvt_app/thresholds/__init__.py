@@ -6,6 +6,6 @@
 - `detectability`: absolute illumination limits from detection rates (§4.4.2, Fig. 4.16);
 - `calculator`: all of them from one set of inputs; `sitefill`: into a site file.
 
-Pure numpy/scipy; nothing here renders (the in-silico lab lives in `pvt_app.thresholds.lab`
+Pure numpy/scipy; nothing here renders (the in-silico lab lives in `pvt_rover_sim.lab`
 and imports its renderer lazily).
 """

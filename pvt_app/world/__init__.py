@@ -2,5 +2,6 @@
 visibility and path distances, built from a site."""
 
 from pvt_app.world.build import World, build_world
+from pvt_app.world.project import Project, open_world
 
-__all__ = ["World", "build_world"]
+__all__ = ["Project", "World", "build_world", "open_world"]

@@ -11,9 +11,10 @@ from pathlib import Path
 
 import pytest
 
-from pvt_app.bench.optw import add_bench_optw_arguments, bench_optw, bench_optw_text, cmd_bench_optw
+from pvt_app.bench.optw import add_bench_optw_arguments, bench_optw, bench_optw_text
 from pvt_app.bench.optw_files import locate_optw, read_bks, read_op, read_optw
 from pvt_app.bench.peers import integer_data, run_peer
+from pvt_app.commands.bench import cmd_bench_optw
 from pvt_app.errors import InputError
 from pvt_app.optwind.value import score_plan
 from pvt_app.testing import optw_instance

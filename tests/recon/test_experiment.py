@@ -6,12 +6,13 @@ import pytest
 
 from pvt_app.errors import PlanError
 from pvt_app.recon.experiment import planned_vs_random
+from pvt_app.world import open_world
 
 
 def test_a_plan_without_pairs_is_refused_before_anything_is_rendered(tmp_path):
     # pit-24-tight's 120 m budget leaves TO-INTReP only first views (33.3 %).
     with pytest.raises(PlanError, match="images no face as a valid stereo pair"):
-        planned_vs_random("pit-24-tight", trials=1, seed=1, workdir=tmp_path)
+        planned_vs_random(open_world("pit-24-tight"), trials=1, seed=1, workdir=tmp_path)
     assert not (tmp_path / "planned").exists()
 
 
@@ -79,7 +80,7 @@ def test_observable_share_needs_the_face_framed_unoccluded_and_lit(tmp_path):
 def test_the_experiment_json_has_the_issue_fields_and_adds_up(tmp_path):
     """The whole experiment at toy size (simple-pit, 160×120 pictures, one trial per face):
     the machine-readable fields the issue names are there and the counts are consistent."""
-    result = planned_vs_random("simple-pit", trials=1, seed=1, pixels="160x120", workdir=tmp_path)
+    result = planned_vs_random(open_world("simple-pit"), trials=1, seed=1, pixels="160x120", workdir=tmp_path)
     for key in ("planned", "random", "trials", "seed", "seconds"):
         assert key in result
     targeted = result["planned"]["faces_targeted"]

@@ -8,7 +8,7 @@ import pytest
 
 from pvt_app.errors import InputError
 from pvt_app.optwind.contract import Option
-from pvt_app.rover.execute import _checked_options, parse_pixels, utc_at
+from pvt_app.rover.execute import checked_options, parse_pixels, utc_at
 
 
 def site(start: str | None) -> SimpleNamespace:
@@ -30,10 +30,10 @@ def test_pixels() -> None:
 
 def test_driver_options_are_typed_and_bounded() -> None:
     plugin = SimpleNamespace(name="d", options=(Option("n", int, 2, "", minimum=1), Option("mode", str, "a", "", choices=("a", "b"))))
-    assert _checked_options(plugin, {"n": "3"}) == {"n": 3, "mode": "a"}
+    assert checked_options(plugin, {"n": "3"}) == {"n": 3, "mode": "a"}
     with pytest.raises(InputError, match="expected ≥ 1"):
-        _checked_options(plugin, {"n": 0})
+        checked_options(plugin, {"n": 0})
     with pytest.raises(InputError, match="expected one of a, b"):
-        _checked_options(plugin, {"mode": "c"})
+        checked_options(plugin, {"mode": "c"})
     with pytest.raises(InputError, match="unknown option of driver 'd'; it takes n, mode"):
-        _checked_options(plugin, {"speed": 1})
+        checked_options(plugin, {"speed": 1})

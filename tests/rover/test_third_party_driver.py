@@ -10,7 +10,7 @@ import numpy as np
 
 from pvt_app.hookspecs import hookimpl
 from pvt_app.optwind.contract import Option
-from pvt_app.optwind.plan import plan_to_dict
+from pvt_app.optwind.plan import load_plan, plan_to_dict
 from pvt_app.planning.run import run_planner
 from pvt_app.plugins import PluginHost
 from pvt_app.rover.camera import look_at
@@ -27,9 +27,7 @@ from pvt_app.rover.types import (
     View,
     mat3,
 )
-from pvt_app.site import load_site
-from pvt_app.world import build_world
-from pvt_app.world.instance import world_instance
+from pvt_app.world import open_world
 
 
 class Tripod:
@@ -80,14 +78,15 @@ class Registers:
 
 
 def test_a_third_party_driver_fills_a_run_folder(tmp_path: Path) -> None:
-    world = build_world(load_site("simple-pit"))
-    inst = world_instance(world)
+    host = PluginHost(extra=(Registers(),))
+    project = open_world("simple-pit", host)
+    inst = project.instance
     plan = run_planner("greedy", inst).plan
     plan_path = tmp_path / "plan.json"
     plan_path.write_text(json.dumps(plan_to_dict(plan, inst)))
+    plan = load_plan(plan_path, inst)
     drop = plan.stops[0].faces[0]
-    host = PluginHost(extra=(Registers(),))
-    outcome = simulate(plan_path, "simple-pit", tmp_path / "run", driver_name="tripod", host=host,
+    outcome = simulate(project, plan, tmp_path / "run", plan_path=plan_path, driver_name="tripod",
                        pixels=(40, 30), options={"drop": drop})
     run = read_run(tmp_path / "run")
     lost = sum(f == drop for s in plan.stops for f in s.faces)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, cast
+from typing import TYPE_CHECKING, Protocol, cast
 
 from textual.app import ComposeResult
 from textual.screen import Screen
@@ -11,7 +11,21 @@ from textual.widgets import Footer, Header
 from pvt_app.tui.workspace import Workspace
 
 if TYPE_CHECKING:
-    from pvt_app.tui.app import PvtApp
+    from pvt_app.plugins import PluginHost
+    from pvt_app.site.edit import SiteDraft
+    from pvt_app.state.settings import Settings
+
+
+class PvtAppServices(Protocol):
+    """What the screens use of the app (`PvtApp` has it); a protocol, so that the screens
+    need not import the app that imports them."""
+
+    host: PluginHost
+    workspace: Workspace
+    draft: SiteDraft | None
+    settings: Settings
+
+    def open_site(self, name_or_path: str) -> None: ...
 
 
 class PvtScreen(Screen):
@@ -24,13 +38,13 @@ class PvtScreen(Screen):
         yield from ()
 
     @property
-    def pvt(self) -> PvtApp:
+    def pvt(self) -> PvtAppServices:
         """The app, typed: `Screen.app` is any Textual app, and these screens run in pvt's."""
-        return cast("PvtApp", self.app)
+        return cast("PvtAppServices", self.app)
 
     @property
     def ws(self) -> Workspace:
-        return self.app.workspace  # type: ignore[attr-defined,no-any-return]
+        return self.pvt.workspace
 
     def on_screen_resume(self) -> None:
         self.refresh_view()

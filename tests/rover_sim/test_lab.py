@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from pvt_rover_sim.lab import GRIDS, Terrain, run_lab
 
 from pvt_app.cli import main
-from pvt_app.thresholds.lab import GRIDS, Terrain, run_lab
 
 
 @pytest.fixture(scope="module")

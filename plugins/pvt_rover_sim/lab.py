@@ -146,9 +146,9 @@ class _ContrastAlbedo:
 def patch_truth(terrain: Terrain, seed: int):  # type: ignore[no-untyped-def]
     """The rover simulator's truth terrain for a flat square patch (normal +z, at z = 0)."""
     import trimesh
-    from pvt_rover_sim.truth import TruthSpec, truth_terrain
 
     from pvt_app.geometry.faces import CoarseModel, FaceSet
+    from pvt_rover_sim.truth import TruthSpec, truth_terrain
 
     n = int(round(2 * terrain.half_m / terrain.cell_m))
     axis = np.linspace(-terrain.half_m, terrain.half_m, n + 1)
@@ -179,9 +179,8 @@ def unit(angle_deg: float, azimuth_deg: float) -> np.ndarray:
 def run_lab(grid: LabGrid = GRIDS["default"], terrain: Terrain = Terrain(), seed: int = 0, workers: int = 1,
             progress=None) -> LabResult:  # type: ignore[no-untyped-def]
     """Render every (view, sun) picture, count features, match all pairs, fit."""
-    from pvt_rover_sim.render import Renderer
-
     from pvt_app.rover.camera import PinholeCamera, look_at
+    from pvt_rover_sim.render import Renderer
 
     truth = patch_truth(terrain, seed)
     camera = PinholeCamera.from_fov((grid.fov_deg, grid.fov_deg), (grid.pixels, grid.pixels))

@@ -46,7 +46,7 @@ def _angles(text: str | None, option: str, lo: float, hi: float) -> tuple[float,
 
 def lab_setup(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     """The grid and terrain the options ask for."""
-    from pvt_app.thresholds.lab import GRIDS, Terrain
+    from pvt_rover_sim.lab import GRIDS, Terrain
 
     if args.grid not in GRIDS:
         raise InputError("--grid", None, f"expected one of {', '.join(GRIDS)}, got {args.grid!r}")
@@ -72,7 +72,7 @@ def lab_setup(args: argparse.Namespace):  # type: ignore[no-untyped-def]
         terrain = replace(terrain, albedo_contrast=args.albedo_contrast)
     grid = replace(grid, **changes)
     if getattr(args, "save_surface", None):
-        from pvt_app.thresholds.lab import DETECTABILITY_MIN_PICTURES
+        from pvt_rover_sim.lab import DETECTABILITY_MIN_PICTURES
 
         n = len(grid.view_deg) * len(grid.suns())
         if n < DETECTABILITY_MIN_PICTURES:
@@ -82,7 +82,7 @@ def lab_setup(args: argparse.Namespace):  # type: ignore[no-untyped-def]
 
 
 def cmd_lab(args: argparse.Namespace) -> int:
-    from pvt_app.thresholds.lab import run_lab
+    from pvt_rover_sim.lab import run_lab
 
     grid, terrain = lab_setup(args)
     progress = None if args.quiet else (lambda line: print(line, file=sys.stderr))
