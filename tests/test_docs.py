@@ -219,6 +219,29 @@ def test_the_example_planner_registers_and_plans(monkeypatch):
     assert '[project.entry-points.pvt_app]\npvt_planner_inorder = "pvt_planner_inorder"' in pyproject
 
 
+def test_the_example_command_and_plan_format_arrive_with_their_plugin(simple_pit_planned, tmp_path, monkeypatch,
+                                                                       capsys):
+    from pvt_app.cli import build_parser
+    from pvt_app.export.formats import format_for, write_plan
+    from pvt_app.optwind.plan import plan_to_dict
+
+    module = module_from_doc("command-plugin", "pvt_waypoints_doc", monkeypatch)
+    host = PluginHost(extra=(module,))
+    world, inst, plan, _ = simple_pit_planned
+    plan_file = tmp_path / "plan.json"
+    plan_file.write_text(json.dumps(plan_to_dict(plan, inst)))
+    args = build_parser(host).parse_args(["waypoints", "simple-pit", str(plan_file)])
+    assert args.func(args) == 0 and host.problems == []
+    printed = capsys.readouterr().out.splitlines()
+    assert len(printed) == len(plan.stops) and printed[0].startswith("0 ")
+    route = tmp_path / "route.wpt"
+    assert format_for(route, None, host) == "waypoints"
+    assert write_plan(plan, inst, world, route, "waypoints", host) == [route]
+    assert route.read_text().splitlines() == printed
+    bench = build_parser(host).parse_args(["bench", "waypoints"])
+    assert bench.func(bench) == 0
+
+
 def test_the_example_coarse_model_builds_its_site(tmp_path, monkeypatch):
     monkeypatch.setenv("PVT_BLOCK_PLUGINS", "pvt_coarse_cliff")
     module = module_from_doc("coarse-module", "pvt_coarse_cliff_doc", monkeypatch)

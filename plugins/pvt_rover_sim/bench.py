@@ -37,13 +37,12 @@ def time_batch(renderer: Any, camera: PinholeCamera, views: list) -> float:  # t
 
 def bench_render(site: str, pixels: tuple[int, int], counts: tuple[int, ...], repeat: int,
                  configs: tuple[tuple[str, int], ...], seed: int = 0) -> dict[str, Any]:
-    from pvt_app.site import load_site
-    from pvt_app.world import build_world
+    from pvt_app.world import open_world
     from pvt_rover_sim.render import Renderer
     from pvt_rover_sim.truth import TruthSpec, truth_terrain
 
-    world = build_world(load_site(site))
-    truth = truth_terrain(world.model, TruthSpec.for_model(world.model, world.positions), seed)
+    world = open_world(site).world
+    truth = truth_terrain(world.model, TruthSpec.for_model(world.model, world.positions), seed, site=world.loaded)
     camera = PinholeCamera.from_fov(tuple(world.site.camera.fov_deg), pixels)
     rows: list[dict[str, Any]] = []
     for backend, workers in configs:

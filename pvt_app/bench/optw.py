@@ -268,7 +268,7 @@ def _table(head: list[str], rows: list[list[str]]) -> str:
 
 
 # ---------------------------------------------------------------------------------------
-# Command line (wired into `pvt bench optw` by pvt_app/cli.py)
+# Command line (wired into `pvt bench optw` by pvt_app/commands/bench.py)
 
 
 def _csv(text: str) -> list[str]:

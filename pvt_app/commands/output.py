@@ -1,6 +1,6 @@
 """How a command hands back its result: JSON or text on stdout, and the JSON in a file
-when the user asked for one (`-o`). Shared by `pvt_app/cli.py` and the commands that live
-beside their modules, so every command prints and writes alike."""
+when the user asked for one (`-o`). Shared by every command (`pvt_app/commands/`, and the
+plugins' commands), so every command prints and writes alike."""
 
 from __future__ import annotations
 

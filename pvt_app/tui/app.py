@@ -106,14 +106,11 @@ class PvtApp(App[None]):
 
     @work(thread=True, exclusive=True, group="world")
     def build_world(self, path: Path) -> None:
-        from pvt_app.site.loader import load_site
-        from pvt_app.world.build import build_world
-        from pvt_app.world.instance import world_instance
+        from pvt_app.world.project import open_world
 
         try:
-            loaded = load_site(path, self.host)
-            world = build_world(loaded)
-            self.post_message(WorldBuilt(loaded, world, world_instance(world)))
+            project = open_world(path, self.host)
+            self.post_message(WorldBuilt(project.loaded, project.world, project.instance))
         except InputError as exc:
             self.post_message(WorldFailed(str(path), exc.message))
         except Exception as exc:  # a failing plugin must leave the app usable
