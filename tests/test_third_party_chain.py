@@ -45,7 +45,7 @@ __version__ = "1.0"
 class Tripod:
     def __init__(self, mission):
         self.mission, self.clock, self.images = mission, 0.0, 0
-        self.truth = Path(mission.run_dir) / "ground.ply"
+        self.truth = Path(mission.run_dir) / "truth.ply"  # the run layout's name for it
         write_bytes_atomic(self.truth, mission.world.model.mesh.export(file_type="ply"))
 
     def describe(self):
@@ -156,7 +156,7 @@ def test_simulate_and_reconstruct_run_through_a_third_party_driver_and_reconstru
                  "--pixels", "40x30", "-q"]) == 0
     meta = json.loads((run / "run.json").read_text())
     assert meta["driver"] == "survey" and meta["operator"] == "surveyor" and meta["status"] == "complete"
-    assert meta["truth"] == "ground.ply" and (run / "ground.ply").is_file()  # from the truth_mesh capability
+    assert meta["truth"] == "truth.ply" and (run / "truth.ply").is_file()  # from the truth_mesh capability
     n_views = sum(len(s["faces"]) for s in json.loads(plan.read_text())["stops"])
     assert meta["images"] == n_views
     capsys.readouterr()
@@ -189,3 +189,23 @@ def test_a_driver_without_the_capabilities_is_refused_in_one_line(installed, cap
     assert len(err.splitlines()) == 1
     assert "'survey'" in err and "render_view (render a view that is not in the plan)" in err
     assert "truth_mesh (the truth mesh to score against)" in err
+
+
+def test_bench_recon_reuses_its_pictures_only_for_the_same_site_files(installed, tmp_path):
+    from pvt_app.recon.bench import bench_recon
+    from pvt_app.world import open_world
+
+    site = tmp_path / "simple-pit.yaml"
+    site.write_text((Path(__file__).resolve().parents[1] / "sites" / "simple-pit.yaml").read_text())
+    work = tmp_path / "bench"
+
+    def rendered_key() -> tuple[str, int]:
+        bench_recon(open_world(site), [2], "40x30", workdir=str(work), driver="survey", reconstructor="oracle")
+        meta = json.loads((work / "run" / "run.json").read_text())
+        return meta["product_key"], (work / "run" / "capture.jsonl").stat().st_mtime_ns
+
+    key, written = rendered_key()
+    assert rendered_key() == (key, written)  # the same site: the pictures are reused, not rewritten
+    site.write_text(site.read_text() + "\n# edited\n")
+    new_key, rewritten = rendered_key()
+    assert new_key != key and rewritten != written
