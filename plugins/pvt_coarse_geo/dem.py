@@ -24,6 +24,7 @@ from pvt_app.errors import InputError
 from pvt_app.geometry.faces import CoarseModel, FaceSet
 from pvt_app.geometry.terrain import Terrain
 from pvt_app.site.loader import LoadedSite
+from pvt_coarse_geo.mask_outline import OutlineLost, mask_outline
 from pvt_coarse_geo.picking import picked_faces
 from pvt_coarse_geo.rasters import Raster, RasterProblem, read_raster
 
@@ -160,21 +161,10 @@ def feature_outline(terrain: Terrain, config: DemConfig, radius: float, source: 
     labels, count = ndimage.label(mask)
     d = np.where(mask, np.hypot(x, y), np.inf)
     label = labels.flat[int(np.argmin(d))]
-    return cells_outline(x[labels == label], y[labels == label], terrain.spacing_m)
-
-
-def cells_outline(x: np.ndarray, y: np.ndarray, spacing: float) -> np.ndarray:
-    """Counterclockwise exterior [K, 2] of the union of square cells centred at (x, y)."""
-    import shapely
-    from shapely.geometry import Polygon
-
-    h = spacing / 2
-    union = shapely.union_all(shapely.box(x - h, y - h, x + h, y + h))
-    if union.geom_type == "MultiPolygon":
-        union = max(union.geoms, key=lambda g: g.area)
-    poly = Polygon(union.exterior).simplify(h, preserve_topology=True)
-    ring = shapely.geometry.polygon.orient(poly, 1.0).exterior
-    return np.asarray(ring.coords)[:-1, :2]
+    try:
+        return mask_outline(labels == label, terrain.spacing_m, terrain.x0, terrain.y0)
+    except OutlineLost as lost:
+        raise InputError(source, "coarse_model", f"{lost} (please report this)") from None
 
 
 def dem_faces(mesh: trimesh.Trimesh, config: DemConfig, footprint: np.ndarray) -> FaceSet:
