@@ -2,12 +2,14 @@
 §6.1, Fig. 6.1), meshed with trimesh and cut into planar faces (§6.2) by voxel plane
 fitting or by point picking.
 
-The site frame has its origin at the feature centre (`centre_px`, default the grid centre,
-or the site `location` for a geographic GeoTIFF) at rim level: the median elevation on the
-edge of the trim disc. The feature is the connected region around the centre lying more than
+The site frame has its origin at the feature centre at rim level (the median elevation on
+the edge of the trim disc). For a DEM with a CRS the centre is the site `location` and the
+grid is the DEM resampled into the site's ENU frame through PROJ (`rasters`, `georaster`);
+for one without (a `.npy` grid, a bare TIFF) it is `centre_px`, default the grid centre. The feature is the connected region around the centre lying more than
 `edge_m` below rim level (a pit) or above it (a mound, a rock); its outline is the footprint
-the rover keeps `rover.min_approach_m` from. The whole grid becomes the model's terrain,
-on which rover positions are set and paths searched.
+the rover keeps `rover.min_approach_m` from. The whole grid (for a DEM with a CRS, the window
+read around the site) becomes the model's terrain, on which rover positions are set and
+paths searched.
 """
 
 from __future__ import annotations
@@ -26,18 +28,25 @@ from pvt_app.geometry.terrain import Terrain
 from pvt_app.site.loader import LoadedSite
 from pvt_coarse_geo.mask_outline import OutlineLost, mask_outline
 from pvt_coarse_geo.picking import picked_faces
-from pvt_coarse_geo.rasters import Raster, RasterProblem, read_raster
+from pvt_coarse_geo.rasters import Place, Raster, RasterProblem, read_raster
 
 Positive = Annotated[float, Field(gt=0.0)]
+#: A DEM with a CRS is read this many trim radii around the site (room for the positions).
+WINDOW_PER_TRIM = 1.25
 
 
 class DemConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
-    path: str = Field(description="GeoTIFF or .npy elevation grid, relative to the site file's folder")
-    spacing_m: Positive | None = Field(None, description="sample spacing; required for .npy")
-    nodata: float | None = Field(None, description="elevation value that marks a hole")
-    centre_px: tuple[float, float] | None = Field(None, description="[row, col] of the feature centre")
+    path: str = Field(description="elevation raster (GeoTIFF, PDS3 .IMG, ISIS3 .cub, any GDAL raster) or .npy "
+                                  "grid, relative to the site file's folder")
+    spacing_m: Positive | None = Field(None, description="sample spacing; required for .npy; for a DEM with a CRS, "
+                                                         "the site grid's (default: the DEM's own at the site)")
+    nodata: float | None = Field(None, description="file value that marks a hole (besides the file's own)")
+    centre_px: tuple[float, float] | None = Field(None, description="[row, col] of the feature centre (a DEM "
+                                                                    "without a CRS; one with is centred on location)")
     trim_radius_m: Positive | None = Field(None, description="radius of the trimmed coarse model")
+    window_m: Positive | None = Field(None, description="half-width of the terrain read around the site from a DEM "
+                                                        "with a CRS (default 1.25 × trim_radius_m, else all of it)")
     min_relief_m: Positive = 2.0
     edge_m: Positive = 1.0
     face_method: Literal["voxel", "point-picking"] = "voxel"
@@ -73,27 +82,33 @@ def load_raster(config: DemConfig, loaded: LoadedSite) -> Raster:
     path = Path(config.path)
     path = path if path.is_absolute() else loaded.base_dir / path
     site = loaded.site
+    place = Place(site.location.lat_deg, site.location.lon_deg, site.body)
     try:
-        return read_raster(path, config.spacing_m, config.nodata, site.location.lat_deg, site.body)
+        return read_raster(path, config.spacing_m, config.nodata, place, terrain_half_width(config))
     except RasterProblem as problem:
         raise InputError(str(loaded.path), "coarse_model.path", str(problem)) from None
+
+
+def terrain_half_width(config: DemConfig) -> float | None:
+    """How far from the site location a DEM with a CRS is read (None: all of it)."""
+    if config.window_m is not None:
+        return config.window_m
+    return None if config.trim_radius_m is None else WINDOW_PER_TRIM * config.trim_radius_m
 
 
 def feature_centre(config: DemConfig, raster: Raster, loaded: LoadedSite) -> tuple[float, float]:
     """(row, col) of the feature centre, fractional."""
     rows, cols = raster.heights.shape
-    if config.centre_px is not None:
-        r, c = config.centre_px
-        key = "coarse_model.centre_px"
-    elif raster.geographic_origin is not None and raster.step_deg is not None:
-        (lat0, lon0), (dlat, dlon) = raster.geographic_origin, raster.step_deg
-        loc = loaded.site.location
-        r, c = (lat0 - loc.lat_deg) / dlat, ((loc.lon_deg - lon0 + 180.0) % 360.0 - 180.0) / dlon
-        key = "location"
-    else:
+    if raster.origin_px is not None:
+        if config.centre_px is not None:
+            raise InputError(str(loaded.path), "coarse_model.centre_px",
+                             "a DEM with a CRS is centred on the site location; leave centre_px out")
+        return raster.origin_px
+    if config.centre_px is None:
         return (rows - 1) / 2, (cols - 1) / 2
+    r, c = config.centre_px
     if not (0 <= r <= rows - 1 and 0 <= c <= cols - 1):
-        raise InputError(str(loaded.path), key,
+        raise InputError(str(loaded.path), "coarse_model.centre_px",
                          f"expected the feature centre inside the DEM ({rows} × {cols} samples); it falls at "
                          f"row {r:.1f}, column {c:.1f}")
     return float(r), float(c)

@@ -32,7 +32,8 @@ def add_site_new_arguments(sp: argparse.ArgumentParser) -> None:
     sp.add_argument("--lon", type=float, required=True, help="longitude of the feature centre, degrees east")
     src = sp.add_mutually_exclusive_group(required=True)
     src.add_argument("--outline", help="the rim traced as a KML or GeoJSON polygon (lon/lat)")
-    src.add_argument("--dem", help="an elevation grid around the feature (GeoTIFF or .npy)")
+    src.add_argument("--dem", help="an elevation raster (GeoTIFF, PDS3 .IMG, ISIS3 .cub, any GDAL raster, or .npy); "
+                     "one with a CRS is read around --lat/--lon, --trim-radius × 1.25 of it")
     ext = sp.add_mutually_exclusive_group()
     ext.add_argument("--depth", type=float, help="with --outline: a pit this many metres deep")
     ext.add_argument("--height", type=float, help="with --outline: a rock or mesa this many metres high")
@@ -191,13 +192,17 @@ def _coarse(spec: NewSite) -> list[str]:
 
 
 def _dem_spacing(spec: NewSite) -> float:
-    from pvt_coarse_geo.rasters import RasterProblem, read_raster
+    """The DEM's own spacing at the site, from its header (a large product is not read)."""
+    from pvt_coarse_geo.rasters import Place, RasterProblem, raster_spacing
 
     assert spec.dem is not None
     try:
-        return read_raster(spec.dem, None, None, spec.lat, spec.body).spacing_m
+        spacing = raster_spacing(spec.dem, Place(spec.lat, spec.lon, spec.body))
     except RasterProblem as problem:
         raise InputError("command line", "--dem", str(problem).replace("coarse_model.spacing_m", "--spacing M")) from None
+    if spacing is None:
+        raise InputError("command line", "--spacing", f"{spec.dem.name} carries no spacing; give --spacing M")
+    return spacing
 
 
 def _positions(spec: NewSite) -> list[str]:

@@ -102,7 +102,7 @@ def test_dem_file_problems_are_errors(tmp_path):
     with pytest.raises(InputError, match="carries no spacing; give coarse_model.spacing_m"):
         build_world(load_site(site))
     (tmp_path / "bad.tif").write_bytes(b"II*\x00garbage")
-    with pytest.raises(InputError, match="cannot read bad.tif as a GeoTIFF"):
+    with pytest.raises(InputError, match="cannot read bad.tif as a raster"):
         build_world(load_site(dem_site(tmp_path, name="bad.tif")))
 
 
@@ -115,22 +115,25 @@ def test_a_geotiff_gives_its_own_pixel_scale(tmp_path):
                                                                          "distance_from_edge_m": 4})))
     assert world.model.footprint[:, 0].min() == pytest.approx(-RADIUS, abs=3.0)
     tifffile.imwrite(tmp_path / "plain.tif", grid)
-    with pytest.raises(InputError, match="no ModelPixelScale tag; give coarse_model.spacing_m"):
+    with pytest.raises(InputError, match="is not georeferenced .*; give coarse_model.spacing_m"):
         build_world(load_site(write_site(tmp_path, {**coarse, "path": "plain.tif"})))
 
 
 def test_a_geographic_geotiff_is_centred_on_the_site_location(tmp_path):
-    """Pixel steps in degrees: metres at the site latitude; the location picks the centre."""
+    """Pixel steps in degrees on the Moon's sphere: PROJ takes them to metres; the location
+    picks the centre."""
+    import rasterio
     from pvt_coarse_geo.frames import metres_per_degree
+    from rasterio.transform import from_origin
 
     grid = pit_with_ramp(size=61, spacing_m=1.0)
     east, north = metres_per_degree(44.96, "moon")
     dlat, dlon = 1.0 / north, 1.0 / east
-    # the pit centre (sample 30, 30) sits at 44.96 N, 25.61 E; the tie point is pixel (0, 0)'s corner
-    tie = (0, 0, 0, 25.61 - 30.5 * dlon, 44.96 + 30.5 * dlat, 0)
-    keys = (1, 1, 0, 2, 1024, 0, 1, 2, 1025, 0, 1, 1)
-    tags = [(33550, 12, 3, (dlon, dlat, 0.0), True), (33922, 12, 6, tie, True), (34735, 3, len(keys), keys, True)]
-    tifffile.imwrite(tmp_path / "geo.tif", grid, extratags=tags)
+    # the pit centre (sample 30, 30) sits at 44.96 N, 25.61 E
+    transform = from_origin(25.61 - 30.5 * dlon, 44.96 + 30.5 * dlat, dlon, dlat)
+    with rasterio.open(tmp_path / "geo.tif", "w", driver="GTiff", width=61, height=61, count=1, dtype="float64",
+                       crs="IAU_2015:30100", transform=transform) as dst:
+        dst.write(grid, 1)
     coarse = {"type": "dem", "path": "geo.tif", "trim_radius_m": 24, "face_m": 3}
     site = write_site(tmp_path, coarse, positions={"mode": "ring", "count": 8, "distance_from_edge_m": 3})
     world = build_world(load_site(site))
@@ -138,6 +141,17 @@ def test_a_geographic_geotiff_is_centred_on_the_site_location(tmp_path):
     assert footprint[:, 0].min() == pytest.approx(-RADIUS, abs=1.5)
     assert footprint[:, 1].min() == pytest.approx(-RADIUS, abs=1.5)
     assert footprint[:, 1].max() == pytest.approx(RADIUS, abs=1.5)
+
+
+def test_a_geographic_tiff_naming_no_datum_is_refused_on_the_moon(tmp_path):
+    """GDAL reads a geographic TIFF without a datum as WGS84 (Earth): not silently used."""
+    keys = (1, 1, 0, 2, 1024, 0, 1, 2, 1025, 0, 1, 1)
+    tags = [(33550, 12, 3, (1e-5, 1e-5, 0.0), True), (33922, 12, 6, (0, 0, 0, 25.6097, 44.9603, 0), True),
+            (34735, 3, len(keys), keys, True)]
+    tifffile.imwrite(tmp_path / "geo.tif", pit_with_ramp(size=61, spacing_m=1.0), extratags=tags)
+    site = write_site(tmp_path, {"type": "dem", "path": "geo.tif", "trim_radius_m": 24, "face_m": 3})
+    with pytest.raises(InputError, match="radius of 6378.14 km, on earth; expected a datum on moon"):
+        build_world(load_site(site))
 
 
 def test_a_position_off_the_dem_is_an_error(tmp_path):
