@@ -7,7 +7,8 @@
 # north (the thesis's traced KML is not reproduced), the elevation (~1,500 m), the date (a
 # summer day, 2026-07-15; the field days are not given), and the hand-measured path lengths
 # (replaced by straight legs that keep 1 m from the rim).
-# Times: 13:00–01:00 UTC is about 06:20–18:20 local mean solar time (solar noon ≈ 19:39 UTC).
+# Times: 13:00–01:00 UTC is 05:27–17:27 local mean solar time (UTC − 113.22°/15 = UTC − 7 h 33 min;
+# 05:21–17:21 apparent solar time with the equation of time of −5.8 min: solar noon ≈ 19:39 UTC).
 name: kings-bowl
 description: King's Bowl pit, Idaho (thesis §7.1) — outline, 18 rim positions, 2-hour divisions, SPICE sun
 body: earth

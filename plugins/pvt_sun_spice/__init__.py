@@ -137,6 +137,39 @@ class SpiceSun:
         title = f"   SPICE kernels for the Sun at {site.name} ({site.body}, ephemeris {config.ephemeris})"
         return meta_kernel_text(kernels, title)
 
+    def mission_seconds(self, config: SpiceSunConfig, site: Site, when: datetime) -> float:
+        """Mission time (SI seconds from `mission.start`) of a UTC instant, leap seconds
+        counted by the kernels' leap-seconds file. Counted in TT, whose seconds are SI seconds
+        on the ground (TDB's drift from them, under 2 ms, would put a whole-hour window a
+        microsecond short of its last sample); to the microsecond a UTC string carries."""
+        import spiceypy
+
+        with kernel_lock():
+            et0 = self._start_et(config, site, self.kernel_set(config, site))
+            et = spiceypy.str2et(spice_utc(when.astimezone(UTC)))
+            return round(float(spiceypy.unitim(et, "TDB", "TT") - spiceypy.unitim(et0, "TDB", "TT")), 6)
+
+    def mission_utc(self, config: SpiceSunConfig, site: Site, t_s: float) -> str:
+        """The UTC (ISO-8601, whole seconds) of mission time `t_s`."""
+        import spiceypy
+
+        with kernel_lock():
+            et0 = self._start_et(config, site, self.kernel_set(config, site))
+            et = spiceypy.unitim(spiceypy.unitim(et0, "TDB", "TT") + float(t_s), "TT", "TDB")
+            return str(spiceypy.et2utc(et, "ISOC", 0)) + "Z"
+
+    def _start_et(self, config: SpiceSunConfig, site: Site, kernels: KernelSet) -> float:
+        """ET of `mission.start`, with the kernels loaded. Call under the kernel lock."""
+        import spiceypy
+
+        try:
+            ensure_loaded(kernels)
+            return float(spiceypy.str2et(spice_utc(start_epoch(site, config.source))))
+        except spiceypy.utils.exceptions.SpiceyError as exc:
+            forget_loaded()
+            raise InputError(config.source, "sun.kernels" if kernels.meta else "sun",
+                             f"the SPICE kernels ({kernels.names()}) cannot convert UTC: {_short(exc)}") from None
+
     def _epochs(self, config: SpiceSunConfig, site: Site, kernels: KernelSet, times: np.ndarray) -> np.ndarray:
         """ET [N] for mission times [N]; loads the kernels and checks their coverage."""
         import spiceypy

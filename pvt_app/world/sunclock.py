@@ -1,13 +1,16 @@
 """The sun over a site through a time window: azimuth/elevation samples and sunrise/sunset.
 
 Works with any sun model (it only calls `directions`). Times are mission seconds; where the
-site gives `mission.start`, they are also shown as UTC (elapsed SI seconds from the start;
-a leap second inside the window would shift the labels by one second). Azimuth is from north
-through east, elevation is geometric (no refraction).
+site gives `mission.start`, they are also shown as UTC. Mission seconds are SI seconds, so
+between UTC labels lie the leap seconds: a sun model that keeps a calendar (the SPICE sun,
+through its leap-seconds kernel: `mission_seconds` / `mission_utc`) converts them; for one
+that does not (the analytic sun has no dates) the labels are elapsed calendar seconds.
+Azimuth is from north through east, elevation is geometric (no refraction).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from datetime import UTC, datetime, timedelta
 
@@ -39,7 +42,20 @@ class SunTrack:
     azimuth_deg: np.ndarray
     elevation_deg: np.ndarray
     events: tuple[SunEvent, ...]
-    start: datetime | None
+    clock: MissionClock | None
+
+    @property
+    def start(self) -> datetime | None:
+        return self.clock.start if self.clock else None
+
+
+@dataclass(frozen=True)
+class MissionClock:
+    """Mission seconds ↔ UTC for a site with `mission.start`."""
+
+    start: datetime
+    seconds_of: Callable[[datetime], float]
+    utc_of: Callable[[float], str]
 
 
 def mission_start(loaded: LoadedSite) -> datetime | None:
@@ -54,18 +70,32 @@ def mission_start(loaded: LoadedSite) -> datetime | None:
     return when.replace(tzinfo=UTC) if when.tzinfo is None else when.astimezone(UTC)
 
 
-def utc_to_mission(start: datetime, text: str, option: str) -> float:
-    """An ISO-8601 UTC string → mission seconds after `start`."""
+def mission_clock(loaded: LoadedSite) -> MissionClock | None:
+    """The site's clock: through its sun model where that keeps a calendar (leap seconds),
+    else elapsed calendar seconds from the start; None without `mission.start`."""
+    start = mission_start(loaded)
+    if start is None:
+        return None
+    sun, config, site = loaded.sun_plugin, loaded.sun_config, loaded.site
+    if hasattr(sun, "mission_seconds") and hasattr(sun, "mission_utc"):
+        return MissionClock(start, lambda when: float(sun.mission_seconds(config, site, when)),
+                            lambda t: str(sun.mission_utc(config, site, t)))
+    return MissionClock(start, lambda when: (when - start).total_seconds(),
+                        lambda t: (start + timedelta(seconds=float(t))).strftime("%Y-%m-%dT%H:%M:%SZ"))
+
+
+def utc_to_mission(clock: MissionClock, text: str, option: str) -> float:
+    """An ISO-8601 UTC string → mission seconds after the start."""
     try:
         when = datetime.fromisoformat(text.strip())
     except ValueError:
         raise InputError(None, option, f"expected an ISO-8601 UTC date-time such as 2027-01-08T12:00Z, got {text!r}") from None
     when = when.replace(tzinfo=UTC) if when.tzinfo is None else when.astimezone(UTC)
-    return (when - start).total_seconds()
+    return clock.seconds_of(when)
 
 
-def mission_to_utc(start: datetime, t_s: float) -> str:
-    return (start + timedelta(seconds=float(t_s))).strftime("%Y-%m-%dT%H:%M:%SZ")
+def mission_to_utc(clock: MissionClock, t_s: float) -> str:
+    return clock.utc_of(float(t_s))
 
 
 def solar_day_s(loaded: LoadedSite) -> float:
@@ -83,7 +113,7 @@ def sun_track(loaded: LoadedSite, t_from: float, t_to: float, step_s: float) -> 
     t = t_from + step_s * np.arange(n)
     sun = directions(loaded, t)
     az, el = sun_az_el(sun)
-    return SunTrack(t, sun, az, el, sun_events(loaded, t_from, t_to), mission_start(loaded))
+    return SunTrack(t, sun, az, el, sun_events(loaded, t_from, t_to), mission_clock(loaded))
 
 
 def directions(loaded: LoadedSite, t_s: np.ndarray) -> np.ndarray:
@@ -121,8 +151,8 @@ def track_json(track: SunTrack) -> dict:
     """`samples` [{utc|t_s, azimuth_deg, elevation_deg, sun}], `events` [{kind, utc|t_s}]."""
     def when(t: float) -> dict:
         out: dict = {"t_s": float(t)}
-        if track.start is not None:
-            out["utc"] = mission_to_utc(track.start, t)
+        if track.clock is not None:
+            out["utc"] = mission_to_utc(track.clock, t)
         return out
 
     samples = [
@@ -135,18 +165,18 @@ def track_json(track: SunTrack) -> dict:
 
 
 def track_text(track: SunTrack, title: str) -> str:
-    dated = track.start is not None
-    head = "utc                     az (deg)  el (deg)" if dated else "t (s, mission time)     az (deg)  el (deg)"
+    clock = track.clock
+    head = "utc                     az (deg)  el (deg)" if clock else "t (s, mission time)     az (deg)  el (deg)"
     lines = [title, head]
     for t, a, e in zip(track.t_s, track.azimuth_deg, track.elevation_deg):
-        stamp = mission_to_utc(track.start, t) if dated else f"{t:.0f}"  # type: ignore[arg-type]
+        stamp = mission_to_utc(clock, t) if clock else f"{t:.0f}"
         lines.append(f"{stamp:<22}  {a:8.3f}  {e:8.3f}")
-    if not dated:
+    if clock is None:
         lines.append("(the site gives no mission.start: times are mission seconds from the start)")
     lines.append("events:" if track.events else "events: none in the window (the sun stays "
                  + ("up)" if track.elevation_deg[0] > 0 else "down)"))
     for ev in track.events:
-        stamp = mission_to_utc(track.start, ev.t_s) if dated else f"t = {ev.t_s:.1f} s"  # type: ignore[arg-type]
+        stamp = mission_to_utc(clock, ev.t_s) if clock else f"t = {ev.t_s:.1f} s"
         lines.append(f"  {ev.kind:<8} {stamp}")
     return "\n".join(lines)
 
@@ -155,12 +185,15 @@ def track_text(track: SunTrack, title: str) -> str:
 class AnalyticComparison:
     """The analytic sun (§3.1) against the site's sun model from its first sunrise in the
     window to the following sunset, the analytic sun's sunrise put on the one found (its t0 is
-    the mission start's time after that sunrise)."""
+    the mission start's time after that sunrise). `declination_deg` is the analytic sun's
+    (0 unless asked: the sun on the equator, as a site's analytic sun has by default);
+    `sun_declination_deg` is about the site sun's own at midday, for comparison."""
 
     sunrise_s: float
     sunset_s: float
     solar_day_s: float
     declination_deg: float
+    sun_declination_deg: float
     max_deg: float
     median_deg: float
     samples: int
@@ -185,5 +218,13 @@ def compare_analytic(loaded: LoadedSite, t_from: float, t_to: float, step_s: flo
     ref = directions(loaded, t)
     ana = np.asarray(analytic.directions(config, site, t - rise), float)  # its t counts from sunrise
     angles = np.degrees(np.arccos(np.clip(np.sum(ref * ana, axis=1), -1.0, 1.0)))
-    return AnalyticComparison(rise, sunset, day, declination_deg, float(angles.max()),
-                              float(np.median(angles)), len(t))
+    return AnalyticComparison(rise, sunset, day, declination_deg, midday_declination(loaded, rise, sunset),
+                              float(angles.max()), float(np.median(angles)), len(t))
+
+
+def midday_declination(loaded: LoadedSite, sunrise_s: float, sunset_s: float) -> float:
+    """The site sun's declination (degrees) halfway between sunrise and sunset: its angle
+    above the body's equatorial plane, whose pole is (0, cos φ, sin φ) in ENU."""
+    phi = np.radians(loaded.site.location.lat_deg)
+    sun = directions(loaded, np.array([0.5 * (sunrise_s + sunset_s)]))[0]
+    return float(np.degrees(np.arcsin(np.clip(sun[1] * np.cos(phi) + sun[2] * np.sin(phi), -1.0, 1.0))))

@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 from pvt_app.site import load_site
-from pvt_app.world.sunclock import directions, mission_start, sun_events, utc_to_mission
+from pvt_app.world.sunclock import directions, mission_clock, sun_events, utc_to_mission
 
 
 @pytest.fixture(scope="module")
 def lacus_mortis():
     loaded = load_site("lacus-mortis")
-    start = mission_start(loaded)
+    start = mission_clock(loaded)
     t_from = utc_to_mission(start, "2027-01-01T00:00:00Z", "--from")
     t_to = utc_to_mission(start, "2027-03-01T00:00:00Z", "--to")
     return loaded, sun_events(loaded, t_from, t_to)
