@@ -108,7 +108,6 @@ def test_json_round_trips_and_pddl_writes_the_problem(simple_pit_planned, tmp_pa
     world, inst, plan, _ = simple_pit_planned
     [path] = write_plan(plan, inst, world, tmp_path / "plan.json", "json")
     assert load_plan(path, inst).stops == plan.stops
-    pytest.importorskip("unified_planning")
     files = write_plan(plan, inst, world, tmp_path / "pddl", "pddl")
     assert sorted(p.name for p in files) == ["domain.pddl", "problem.pddl"]
     assert "(define (problem" in (tmp_path / "pddl" / "problem.pddl").read_text()

@@ -12,7 +12,7 @@ import pytest
 from pvt_planner_ils.optw import additive_values
 from pvt_planner_ils.views import ViewModel
 
-from pvt_app.bench.optw_files import read_optw
+from pvt_app.bench.optw_files import OPTW_DIR_ENV, locate_optw, read_optw
 from pvt_app.optwind.instance import instance_from_dict
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import score_plan
@@ -22,7 +22,9 @@ from pvt_app.world import build_world
 from pvt_app.world.instance import world_instance
 from tests.optwind.test_explicit_nodes import museum, optw
 
-OPTW = Path(__file__).resolve().parents[3] / "shared" / "benchmarks" / "optw"
+#: The OPTW benchmark folder: `$PVT_OPTW_DIR` if set, else ../shared/benchmarks/optw (None: absent).
+OPTW = locate_optw(Path(__file__).resolve().parents[3] / "shared" / "benchmarks" / "optw")
+NO_OPTW = f"OPTW benchmarks not found: set ${OPTW_DIR_ENV} or put them at ../shared/benchmarks/optw"
 
 
 @pytest.fixture(scope="module", params=["simple-pit", "pit-24"])
@@ -170,21 +172,24 @@ def test_pairs_between_explicit_nodes_use_the_sequence_model():
 
 
 def _bks(name: str) -> float:
+    assert OPTW is not None
     with open(OPTW / "bks.csv") as f:
         return next(float(r["bks"]) for r in csv.DictReader(f) if r["instance"] == name)
 
 
-@pytest.mark.skipif(not (OPTW / "bks.csv").exists(), reason=f"OPTW benchmarks not found at {OPTW}")
+@pytest.mark.skipif(OPTW is None or not (OPTW / "bks.csv").exists(), reason=NO_OPTW)
 @pytest.mark.parametrize("name", ["c101", "r101", "rc101"])
 def test_solomon_route_is_near_the_best_known(name):
+    assert OPTW is not None
     inst = read_optw(OPTW / "solomon" / f"{name}.txt")
     result = run_planner("ils:iterations=300", inst, seed=1)
     assert result.score.feasible, result.score.violation
     assert 0.97 * _bks(name) <= result.score.J
 
 
-@pytest.mark.skipif(not (OPTW / "bks.csv").exists(), reason=f"OPTW benchmarks not found at {OPTW}")
+@pytest.mark.skipif(OPTW is None or not (OPTW / "bks.csv").exists(), reason=NO_OPTW)
 def test_optw_run_is_reproducible():
+    assert OPTW is not None
     inst = read_optw(OPTW / "solomon" / "r201.txt")
     runs = [run_planner("ils:iterations=25", inst, seed=9).plan.stops for _ in range(2)]
     assert runs[0] == runs[1]

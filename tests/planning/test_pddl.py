@@ -9,6 +9,8 @@ import shutil
 from functools import cache
 
 import pytest
+from pvt_planner_pddl import PddlPlanner, plan_from_actions  # noqa: E402
+from pvt_planner_pddl.export import add_export_pddl_arguments, cmd_export_pddl, export_pddl  # noqa: E402
 
 from pvt_app.errors import PlanError
 from pvt_app.fileio import write_json_atomic
@@ -16,12 +18,6 @@ from pvt_app.interfaces import PlanRequest
 from pvt_app.optwind.value import score_plan
 from pvt_app.planning.run import PlanResult, run_planner
 from pvt_app.testing import chord_distances, grid_instance, optw_instance
-
-pytest.importorskip("unified_planning", reason="the pddl planner needs unified-planning (pip install '.[pddl]')")
-
-from pvt_planner_pddl import PddlPlanner, plan_from_actions  # noqa: E402
-from pvt_planner_pddl.export import add_export_pddl_arguments, cmd_export_pddl, export_pddl  # noqa: E402
-
 from tests.optwind.test_worked_example import AZ, view_angle, worked_example  # noqa: E402  (the §3.4 instance)
 
 

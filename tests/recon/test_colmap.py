@@ -12,8 +12,6 @@ from pvt_app.plugins import PluginHost
 from pvt_app.recon.evaluate import evaluate_model
 from pvt_app.recon.synthetic import write_synthetic_run
 
-pytest.importorskip("pycolmap")
-
 
 @pytest.fixture(scope="module")
 def faulted_run(tmp_path_factory):

@@ -7,10 +7,6 @@ import json
 
 import numpy as np
 import pytest
-
-pytest.importorskip("cv2")
-pytest.importorskip("pycolmap")
-
 from pvt_recon_colmap.dense import (  # noqa: E402
     NotRectifiable,
     PosedImage,

@@ -6,9 +6,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-
-pycolmap = pytest.importorskip("pycolmap")
-
 from pvt_rover_sim.matching import sift_matches  # noqa: E402
 from pvt_rover_sim.render import Renderer  # noqa: E402
 from pvt_rover_sim.truth import TruthSpec, truth_terrain  # noqa: E402

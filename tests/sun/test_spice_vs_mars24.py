@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from datetime import UTC, datetime
 
+import marstime
 import numpy as np
 import pytest
 from pvt_sun_spice import SpiceSunConfig
@@ -27,8 +28,6 @@ from pvt_sun_spice.topocentric import MARS_RADII_KM
 
 from pvt_app.site import load_site
 from pvt_app.world.summary import sun_az_el
-
-marstime = pytest.importorskip("marstime")
 
 TT_MINUS_UTC_S = 69.184
 J2000_TT = datetime(2000, 1, 1, 12, 0, 0, tzinfo=UTC)

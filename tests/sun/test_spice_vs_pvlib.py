@@ -9,13 +9,12 @@ SPA omits; both are far below 0.01°.
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
+import pvlib
 import pytest
 
 from pvt_app.site import load_site
 from pvt_app.world.summary import sun_az_el
-
-pvlib = pytest.importorskip("pvlib")
-pd = pytest.importorskip("pandas")
 
 DELTA_T_S = 69.184
 TOLERANCE_DEG = 0.01

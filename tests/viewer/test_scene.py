@@ -17,8 +17,6 @@ from pvt_app.viewer import SceneViewer, face_colouring
 from pvt_app.viewer.colours import LIT_RGB, UNLIT_RGB, ramp
 from pvt_app.world.paths import segments_clear
 
-pytest.importorskip("meshcat")
-
 
 @pytest.fixture(scope="module")
 def viewer(simple_pit_planned):
