@@ -201,7 +201,7 @@ def _dem_spacing(spec: NewSite) -> float:
     except RasterProblem as problem:
         raise InputError("command line", "--dem", str(problem).replace("coarse_model.spacing_m", "--spacing M")) from None
     if spacing is None:
-        raise InputError("command line", "--spacing", f"{spec.dem.name} carries no spacing; give --spacing M")
+        raise InputError("command line", "--dem", f"{spec.dem.name}: a .npy grid carries no spacing; give --spacing M")
     return spacing
 
 
