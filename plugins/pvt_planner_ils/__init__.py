@@ -56,6 +56,7 @@ class IlsPlanner:
         rng = random.Random(request.seed)
         locked = tuple(request.locked)
         _check_locked(instance, locked)
+        _check_some_plan_is_feasible(instance, locked)
         values = additive_values(instance)
         model = opts.get("model", "auto")
         if model == "route" and values is None:
@@ -86,6 +87,17 @@ def _check_locked(inst: Instance, locked: tuple[Stop, ...]) -> None:
     for s in locked:
         if not 0 <= s.node < len(inst.nodes):
             raise PlanError(f"ils: locked stop at node {s.node}: expected a node index < {len(inst.nodes)}")
+
+
+def _check_some_plan_is_feasible(inst: Instance, locked: tuple[Stop, ...]) -> None:
+    """With nothing locked, the empty plan is the least a feasible plan can be: if it
+    breaks a rule (the end position out of reach), no plan keeps them all."""
+    if locked:
+        return
+    empty = score_plan(inst, Plan(()))
+    if not empty.feasible:
+        raise PlanError(f"ils: the instance has no feasible plan: even staying put breaks a "
+                        f"schedule rule ({empty.violation})")
 
 
 def _checked(inst: Instance, stops: tuple[Stop, ...], locked: tuple[Stop, ...], name: str) -> Plan:

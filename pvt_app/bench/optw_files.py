@@ -142,7 +142,9 @@ def _optw_doc(name: str, nodes: list[dict[str, Decimal]], dist: list[list[int]],
         "format": "optwind/1",
         "name": name,
         "positions": {"count": len(nodes), "dist": [[d / unit for d in row] for row in dist],
-                      "start": 0, "end": 0, "names": ["depot"] + [str(i) for i in range(1, len(nodes))]},
+                      "start": 0, "end": 0, "names": ["depot"] + [str(i) for i in range(1, len(nodes))],
+                      # truncated distances are the benchmark's definition, off by up to a unit
+                      "triangle_inequality": "as-given"},
         "faces": [{"step": float(n["S"]), "cap": float(n["S"]), "name": f"customer {i}"} for i, n in customers],
         "nodes": [
             {"position": i, "open_s": float(n["O"]), "close_s": float(n["C"]), "service_s": float(n["d"]),

@@ -51,6 +51,12 @@ class PositionsSpec(_Strict):
     start: Annotated[int, Field(ge=0)] = 0
     end: Annotated[int, Field(ge=0)] | None = None
     names: list[str] | None = None
+    triangle_inequality: Literal["check", "as-given"] = Field(
+        "check",
+        description="'check': refuse a `dist` that breaks the triangle inequality (naming the "
+        "pair and the shorter way round); 'as-given': take it as it is (benchmark sets whose "
+        "truncated distances define the problem)",
+    )
 
 
 class FaceSpec(_Strict):
@@ -106,6 +112,8 @@ class InstanceFile(_Strict):
     def _shapes(self) -> InstanceFile:
         n_pos, n_faces = self.positions.count, len(self.faces)
         _check_matrix(self.positions.dist, n_pos, n_pos, "positions.dist")
+        if self.positions.triangle_inequality == "check":
+            _check_metric(self.positions.dist)
         for name in ("start", "end"):
             value = getattr(self.positions, name)
             if value is not None and value >= n_pos:
@@ -130,6 +138,33 @@ class InstanceFile(_Strict):
 def _check_matrix(rows: list[list[Any]], n_rows: int, n_cols: int, name: str) -> None:
     if len(rows) != n_rows or any(len(r) != n_cols for r in rows):
         raise ValueError(f"{name}: expected a {n_rows} x {n_cols} table")
+
+
+METRIC_TOL = 1e-9  # relative: float noise in path lengths is not a shorter way round
+
+
+def _check_metric(rows: list[list[float | None]]) -> None:
+    """Refuse distances with a shorter way between two positions through a third.
+
+    Planners and the schedule rules take a leg as the shortest drive: with a shorter way
+    round, a plan that stops (imaging nothing) at the intermediate position would beat
+    what a planner believes optimal. We refuse rather than close the table, so that a
+    plan's legs are always the file's distances.
+    """
+    d = np.array([[np.inf if x is None else x for x in row] for row in rows], float)
+    for k in range(len(d)):
+        via = d[:, k, None] + d[None, k, :]
+        with np.errstate(invalid="ignore"):
+            excess = d - via - METRIC_TOL * np.maximum(1.0, via)
+        excess[~np.isfinite(excess)] = -1.0
+        i, j = np.unravel_index(int(np.argmax(excess)), excess.shape)
+        if excess[i, j] > 0:
+            raise ValueError(
+                f"positions.dist: dist[{i}][{j}] = {d[i, j]:g} is longer than the way through "
+                f"position {k}, dist[{i}][{k}] + dist[{k}][{j}] = {via[i, j]:g}; expected shortest "
+                "driving distances (the triangle inequality), or positions.triangle_inequality: "
+                "\"as-given\""
+            )
 
 
 def xy_to_unit(xy: np.ndarray) -> np.ndarray:
@@ -257,7 +292,11 @@ class Instance:
     @cached_property
     def hash(self) -> str:
         """Content hash that plan files carry, so a plan is checked against its instance."""
-        canonical = json.dumps(self.spec.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+        doc = self.spec.model_dump(mode="json")
+        if doc["positions"]["triangle_inequality"] == "check":
+            # the default leaves the hash as it was before the key existed: old plans still match
+            del doc["positions"]["triangle_inequality"]
+        canonical = json.dumps(doc, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(canonical.encode()).hexdigest()[:16]
 
     def to_json(self) -> dict[str, Any]:
