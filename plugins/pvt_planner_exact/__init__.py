@@ -3,7 +3,8 @@ its best plan with a proven bound, so that heuristics' gaps are measured, not gu
 
 The formulation, its integer scaling and what it leaves out are in `model.py`. The plan's
 `meta` says how far the search got: `status` (OPTIMAL, FEASIBLE, INFEASIBLE, UNKNOWN),
-`objective_J`, `bound_J` and `gap_pct`.
+`objective_J`, `bound_J` and `gap_pct`. `bound_J` holds for every plan DESIGN §6 allows,
+revisits included; OPTIMAL means optimal among all of them.
 """
 
 from __future__ import annotations
@@ -20,11 +21,13 @@ from ortools.sat.python import cp_model
 from pvt_app.errors import InputError, PlanError
 from pvt_app.hookspecs import hookimpl
 from pvt_app.interfaces import Option, PlannerPlugin, PlanRequest, Register
+from pvt_app.optwind.bounds import gap_pct, path_relaxation, routing_free, visit_once_suffices
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import score_plan
 
 from .model import ExactModel
+from .revisits import Copies, order_copies, with_copies
 
 DEFAULT_TIME_LIMIT_S = 60.0
 DEFAULT_WARM_START = "greedy"
@@ -32,6 +35,7 @@ MIN_SOLVE_S = 0.5  # even past the limit, time to read the warm start back as a 
 # Building the model is quadratic in nodes and does not watch the clock: on fig-3-5-pit
 # (1,200 nodes) it took minutes against a 30 s limit. A few hundred nodes is what it is for.
 DEFAULT_MAX_NODES = 600
+REVISIT_BOUND_S = 5.0  # the path relaxation's time when the model's own bound does not hold
 
 
 class ExactPlanner:
@@ -53,17 +57,28 @@ class ExactPlanner:
                 f"exact: the instance has {len(instance.nodes)} nodes, more than max_nodes={limit}; "
                 "use greedy, tointrep or ils, or raise max_nodes"
             )
-        model = ExactModel(instance, request.locked)
+        copies = None
+        if not request.locked and not visit_once_suffices(instance):
+            copies = with_copies(instance, limit)
+        model = ExactModel(copies.instance if copies else instance, request.locked)
+        if copies is not None:
+            order_copies(model, copies)
         warm = _warm_start(instance, request)
-        hinted = warm is not None and model.hint(warm.stops)
+        seed = None if warm is None else (copies.there(warm.stops) if copies else warm.stops)
+        hinted = seed is not None and model.hint(seed)
         solver = _solver(request, time.perf_counter() - clock)
         with _stop_when_cancelled(solver, request.cancelled):
             status = solver.solve(model.model, _Progress(request, model.units))
         meta = _meta(solver, status, model, request.options.get("warm_start") if hinted else None)
+        meta["revisits"] = _revisits_note(instance, copies)
+        if copies is None and "bound_J" in meta and not visit_once_suffices(instance):
+            meta["bound_J"] = _bound_with_revisits(instance, meta, meta["objective_J"], meta["bound_J"])
+            meta["gap_pct"] = gap_pct(meta["objective_J"], meta["bound_J"])
         stops: tuple[Stop, ...] = ()
         meta["plan_from"] = "cp-sat"
         if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
-            stops = without_idle_images(instance, model.stops(solver))
+            found = model.stops(solver)
+            stops = without_idle_images(instance, copies.back(found) if copies else found)
         elif warm is not None and score_plan(instance, warm).feasible:
             # CP-SAT ran out of time before it even read the hint back (a large model on a
             # loaded machine): the warm start is still the best plan known, so return it.
@@ -108,6 +123,28 @@ def _meta(solver: cp_model.CpSolver, status: Any, model: ExactModel, warm: str |
         meta.update(objective_J=objective, bound_J=bound,
                     gap_pct=100.0 * (bound - objective) / bound if bound > 0 else 0.0)
     return meta
+
+
+def _revisits_note(inst: Instance, copies: Copies | None) -> str:
+    if copies is not None:
+        return f"modelled: {len(copies.original)} node copies for {len(inst.nodes)} nodes"
+    if visit_once_suffices(inst):
+        return "not needed: no plan earns more by coming back to a node"
+    return "not modelled (too many copies, or locked stops): bound_J comes from pvt_app.optwind.bounds"
+
+
+def _bound_with_revisits(inst: Instance, meta: dict[str, Any], objective: float, once: float) -> float:
+    """The model stops at each node once, so its bound covers only such plans when a revisit
+    could earn more (bounds.visit_once_suffices): report that one as `bound_visit_once_J`,
+    and as `bound_J` a bound over every plan. OPTIMAL stands only if the two meet."""
+    meta["bound_visit_once_J"] = once
+    valid = routing_free(inst).J
+    if objective < valid - 1e-9:
+        valid = min(valid, path_relaxation(inst, REVISIT_BOUND_S).J)
+    if meta["status"] == "OPTIMAL" and objective < valid - 1e-9:
+        meta["status"] = "FEASIBLE"
+        meta["status_note"] = "optimal among plans that stop at each node once; a revisit may earn more"
+    return max(valid, objective)
 
 
 class _Progress(cp_model.CpSolverSolutionCallback):

@@ -22,7 +22,10 @@ or the distance budget is at most ~10^7; travel, service, distances and opening 
 up, closing times and budgets down, so every solution of the model is feasible for
 `score_plan`. Scores are scaled by the smallest integer that makes them whole.
 
-Not modelled: revisiting a node (the bound is over plans that stop at each node once), stops
+Not modelled: revisiting a node (CP-SAT's bound is over plans that stop at each node once;
+where a revisit could earn more, `bounds.visit_once_suffices`, the planner reports
+`bound_J` from `pvt_app.optwind.bounds` instead and keeps this one as
+`bound_visit_once_J`), stops
 that image nothing (waypoints; they never help when distances obey the triangle
 inequality), and the expected value (failure rates): the model maximises J. Views of one
 face must all earn one score and a face with a stereo pair at most two views (cap ≤

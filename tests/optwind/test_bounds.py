@@ -1,0 +1,138 @@
+"""Upper bounds (pvt_app/optwind/bounds.py) against the optimum found by brute force.
+
+The enumerator below tries every plan up to a few stops — any node, any order, revisits and
+stops that image nothing included — and keeps the best J that `score_plan` calls feasible.
+Each bound must be ≥ it (and ≥ what every planner returns); on instances where the route,
+not the timing, limits the value, the path relaxation must equal it.
+"""
+
+from __future__ import annotations
+
+import itertools
+import random
+
+import numpy as np
+import pytest
+
+from pvt_app.optwind.bounds import best_bound, gap_pct, path_relaxation, routing_free
+from pvt_app.optwind.instance import Instance
+from pvt_app.optwind.plan import Plan, Stop
+from pvt_app.optwind.value import check_view, score_plan
+from pvt_app.planning.run import run_planner
+from pvt_app.testing import grid_instance, optw_instance
+
+
+def brute_force_optimum(inst: Instance, max_stops: int) -> float:
+    """The best feasible J over all plans of at most `max_stops` stops.
+
+    A stop images a subset of the faces valid at its node (an invalid view earns nothing
+    and only costs time); the order of faces within a stop does not change J or the
+    schedule, so subsets stand for all orders. Infeasible prefixes are cut: with a free
+    end, a broken rule stays broken whatever follows.
+    """
+    options = []
+    for n in range(len(inst.nodes)):
+        valid = [p for p in range(inst.n_faces) if not check_view(inst, n, p).reason]
+        for k in range(len(valid) + 1):
+            options += [Stop(n, faces) for faces in itertools.combinations(valid, k)]
+    best = 0.0
+    frontier: list[tuple[Stop, ...]] = [()]
+    for _ in range(max_stops):
+        grown = []
+        for stops in frontier:
+            for option in options:
+                plan = stops + (option,)
+                score = score_plan(inst, Plan(plan))
+                if score.feasible:
+                    best = max(best, score.J)
+                    grown.append(plan)
+        frontier = grown
+    return best
+
+
+def random_grid(seed: int) -> Instance:
+    """3 positions on a line, the rover in the middle one, 2 divisions, 2 faces; a distance
+    budget that rarely reaches both ends makes the route matter."""
+    rng = random.Random(seed)
+    xs = [rng.uniform(-40.0, -5.0), 0.0, rng.uniform(5.0, 40.0)]
+    dist = np.abs(np.subtract.outer(xs, xs))
+    view = [[(rng.uniform(-40, 40), rng.uniform(-40, 40)) if rng.random() < 0.8 else None
+             for _ in range(2)] for _ in range(3)]
+    sun = [[(0.0, 20.0) if rng.random() < 0.7 else None for _ in range(2)] for _ in range(2)]
+    return grid_instance(view, sun, dist, division_s=600.0, service_s=60.0, speed_mps=0.5, start=1,
+                         total_distance_m=rng.uniform(20.0, 60.0))
+
+
+def revisit_instance() -> Instance:
+    """A plan must come back to node 0 to earn everything (DESIGN §6 allows it): node 0 at
+    the start takes images until 25 s, node 1 a metre away only in [10, 11] s, 5 s each.
+    Visiting each node once earns at most 4 (node 0 alone); going 0 → 1 → 0 earns 5."""
+    faces = [{"step": 1.0, "cap": 1.0} for _ in range(5)]
+    nodes = [(0, 0.0, 25.0, 5.0, [{"face": p, "score": 1.0} for p in range(4)]),
+             (1, 10.0, 11.0, 5.0, [{"face": 4, "score": 1.0}])]
+    return optw_instance([[0.0, 1.0], [1.0, 0.0]], nodes, faces=faces, time_budget_s=30.0)
+
+
+SEEDS = range(12)
+
+
+@pytest.fixture(scope="module")
+def optima():
+    return {seed: brute_force_optimum(random_grid(seed), max_stops=3) for seed in SEEDS}
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_bounds_hold_and_the_path_relaxation_is_the_optimum_on_small_grids(seed, optima):
+    inst = random_grid(seed)
+    free, path = routing_free(inst), path_relaxation(inst, time_limit_s=5.0)
+    assert optima[seed] - 1e-9 <= free.J
+    assert path.proven
+    assert pytest.approx(optima[seed]) == path.J
+
+
+def test_some_small_grids_need_the_route_to_be_bounded(optima):
+    # seeds 6 and 11: the budget reaches either end but not both; routing-free can't see it
+    over = [seed for seed in SEEDS if optima[seed] + 1e-9 < routing_free(random_grid(seed)).J]
+    assert over == [6, 11]
+
+
+def test_a_revisit_beats_every_visit_once_plan_and_the_bound_allows_it():
+    inst = revisit_instance()
+    optimum = brute_force_optimum(inst, max_stops=3)
+    assert optimum == 5.0
+    revisit = Plan((Stop(0, (0, 1)), Stop(1, (4,)), Stop(0, (2, 3))))
+    assert score_plan(inst, revisit).J == 5.0 and score_plan(inst, revisit).feasible
+    assert optimum <= best_bound(inst, 5.0).J
+
+
+def test_exact_models_the_revisit_and_proves_the_optimum_over_all_plans():
+    result = run_planner("exact:warm_start=", revisit_instance(), time_limit_s=20)
+    meta = result.plan.meta
+    assert result.score.feasible and result.score.J == 5.0
+    assert [s.node for s in result.plan.stops] == [0, 1, 0]
+    assert meta["status"] == "OPTIMAL" and meta["bound_J"] == pytest.approx(5.0)
+    assert meta["revisits"].startswith("modelled: 5 node copies")
+
+
+def test_exact_without_room_for_copies_does_not_claim_its_visit_once_optimum():
+    # max_nodes=2 leaves no room for the 5 copies: the model stops at each node once
+    result = run_planner("exact:warm_start=:max_nodes=2", revisit_instance(), time_limit_s=20)
+    meta = result.plan.meta
+    assert result.score.J == 4.0 and meta["bound_visit_once_J"] == pytest.approx(4.0)
+    assert meta["status"] == "FEASIBLE" and "revisit may earn more" in meta["status_note"]
+    assert meta["bound_J"] >= 5.0
+
+
+@pytest.mark.parametrize("planner", ["greedy", "tointrep", "ils:iterations=50", "exact"])
+def test_every_planner_stays_under_the_bound(planner):
+    for seed in range(3):
+        inst = random_grid(seed)
+        bound = best_bound(inst, 5.0)
+        result = run_planner(planner, inst, time_limit_s=5)
+        assert result.score.J <= bound.J + 1e-9
+        assert 0.0 <= gap_pct(result.score.J, bound.J) <= 100.0
+
+
+def test_gap_is_percent_of_the_bound():
+    assert gap_pct(9.0, 12.0) == pytest.approx(25.0)
+    assert gap_pct(0.0, 0.0) == 0.0
