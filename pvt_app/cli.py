@@ -151,8 +151,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
         result = run_planner(spec, inst, start=args.start, seed=args.seed, time_limit_s=args.time_limit,
                              locked=locked, cancelled=lambda: ctrl_c.hit)
     plan_doc = plan_to_dict(result.plan, result.instance)
+    score_doc = result.score.to_json(result.instance, result.plan)
+    if args.json:
+        from pvt_app.planning.gaps import result_bound_fields
+
+        score_doc.update(result_bound_fields(result))
     data = {"planner": result.label, "start": result.start, "seconds": result.seconds, "plan": plan_doc,
-            "score": result.score.to_json(result.instance, result.plan)}
+            "score": score_doc}
     if args.output:
         write_json_atomic(args.output, plan_doc)
     if args.json:
