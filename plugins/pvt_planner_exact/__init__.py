@@ -35,6 +35,7 @@ MIN_SOLVE_S = 0.5  # even past the limit, time to read the warm start back as a 
 # Building the model is quadratic in nodes and does not watch the clock: on fig-3-5-pit
 # (1,200 nodes) it took minutes against a 30 s limit. A few hundred nodes is what it is for.
 DEFAULT_MAX_NODES = 600
+LARGE_PLANNER = "ils"  # its plan above max_nodes
 REVISIT_BOUND_S = 5.0  # the path relaxation's time when the model's own bound does not hold
 
 
@@ -47,16 +48,21 @@ class ExactPlanner:
         Option("max_nodes", int, DEFAULT_MAX_NODES, "refuse instances with more nodes than this", minimum=1),
         Option("warm_start", str, DEFAULT_WARM_START,
                "planner whose plan seeds the search ('' for none); its time counts against the limit"),
+        Option("above_max_nodes", str, "bound",
+               "above max_nodes: 'bound' returns ils's plan (half the time) with a bound proved by "
+               "the path relaxation (the other half); 'refuse' refuses", choices=("bound", "refuse")),
     )
 
     def plan(self, instance: Instance, request: PlanRequest) -> Plan:
         clock = time.perf_counter()
         limit = int(request.options.get("max_nodes", DEFAULT_MAX_NODES))
         if len(instance.nodes) > limit:
-            raise PlanError(
-                f"exact: the instance has {len(instance.nodes)} nodes, more than max_nodes={limit}; "
-                "use greedy, tointrep or ils, or raise max_nodes"
-            )
+            if request.options.get("above_max_nodes", "bound") == "refuse" or request.locked:
+                raise PlanError(
+                    f"exact: the instance has {len(instance.nodes)} nodes, more than max_nodes={limit}; "
+                    "use greedy, tointrep or ils, or raise max_nodes"
+                )
+            return self._beyond_the_model(instance, request, clock)
         copies = None
         if not request.locked and not visit_once_suffices(instance):
             copies = with_copies(instance, limit)
@@ -83,6 +89,31 @@ class ExactPlanner:
             # CP-SAT ran out of time before it even read the hint back (a large model on a
             # loaded machine): the warm start is still the best plan known, so return it.
             stops, meta["plan_from"] = warm.stops, "warm start (CP-SAT found no solution in time)"
+        return Plan(stops, planner=self.name, meta=meta)
+
+
+    def _beyond_the_model(self, instance: Instance, request: PlanRequest, clock: float) -> Plan:
+        """Too many nodes for the route model (building it is quadratic and does not watch the
+        clock): the best plan ils finds in half the time, and a bound over every plan from
+        the path relaxation in the rest. OPTIMAL only when the two meet."""
+        limit = float(request.time_limit_s or DEFAULT_TIME_LIMIT_S)
+        plan = _sub_plan(instance, request, LARGE_PLANNER, limit / 2)
+        J = score_plan(instance, plan).J if plan is not None and score_plan(instance, plan).feasible else 0.0
+        left = limit - (time.perf_counter() - clock)
+        bound = routing_free(instance)
+        if J < bound.J - 1e-9:
+            relaxed = path_relaxation(instance, max(left, MIN_SOLVE_S))
+            bound = relaxed if relaxed.J < bound.J else bound
+        bound_J = max(bound.J, J)
+        meta: dict[str, Any] = {
+            "status": "OPTIMAL" if bound_J - 1e-9 <= J else "FEASIBLE",
+            "nodes": len(instance.nodes),
+            "objective_J": J, "bound_J": bound_J, "gap_pct": gap_pct(J, bound_J),
+            "bound_source": bound.source,
+            "plan_from": f"{LARGE_PLANNER} (the instance has more than max_nodes nodes: no CP-SAT route model)",
+            "wall_s": round(time.perf_counter() - clock, 3),
+        }
+        stops = plan.stops if plan is not None and J > 0 else ()
         return Plan(stops, planner=self.name, meta=meta)
 
 
@@ -191,17 +222,23 @@ def _warm_start(instance: Instance, request: PlanRequest) -> Plan | None:
     name = str(request.options.get("warm_start", "") or "")
     if not name or name == "exact":
         return None
+    return _sub_plan(instance, request, name, request.time_limit_s)
+
+
+def _sub_plan(instance: Instance, request: PlanRequest, name: str, time_limit_s: float | None) -> Plan | None:
+    """Another planner's plan (None if it fails, or if the default greedy is blocked); a
+    name that is not installed is an InputError."""
     from pvt_app.planning.run import with_defaults
     from pvt_app.plugins import default_host
 
     try:
         planner: PlannerPlugin = default_host().get("planners", name, None, "exact: option warm_start")
     except InputError:
-        if name == DEFAULT_WARM_START:
+        if name in (DEFAULT_WARM_START, LARGE_PLANNER):
             return None
         raise
     sub = PlanRequest(with_defaults(planner, {}), request.start, request.seed,
-                      request.time_limit_s, None, request.cancelled, request.locked)
+                      time_limit_s, None, request.cancelled, request.locked)
     try:
         return planner.plan(instance, sub)
     except PlanError:

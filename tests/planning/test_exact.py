@@ -162,9 +162,18 @@ def test_a_face_needing_three_views_is_refused():
         run_planner("exact", inst)
 
 
-def test_an_instance_above_max_nodes_is_refused_with_advice():
+def test_an_instance_above_max_nodes_is_refused_with_advice_when_asked():
     with pytest.raises(PlanError, match="30 nodes, more than max_nodes=10; use greedy"):
-        run_planner("exact:max_nodes=10", worked_example())
+        run_planner("exact:max_nodes=10:above_max_nodes=refuse", worked_example())
+
+
+def test_above_max_nodes_the_plan_comes_from_ils_with_a_proven_bound():
+    result = run_planner("exact:max_nodes=10", worked_example(), time_limit_s=4)
+    meta = result.plan.meta
+    assert meta["plan_from"].startswith("ils")
+    assert result.score.feasible and meta["objective_J"] == pytest.approx(result.score.J)
+    assert meta["bound_J"] == pytest.approx(5.0)  # J_max of the §3.4 example
+    assert meta["status"] == ("OPTIMAL" if result.score.J >= 5.0 - 1e-9 else "FEASIBLE")
 
 
 def test_the_same_plan_twice_with_one_worker():
