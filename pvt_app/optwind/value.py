@@ -211,7 +211,7 @@ def _has_valid_pair(inst: Instance, face: int) -> bool:
             if v.face == face
         ]
         return any(
-            pair_reason(inst, a, b) == "" for i, a in enumerate(ratings) for b in ratings[i + 1 :]
+            pair_reason(inst, a, b) == "" for i, a in enumerate(ratings) for b in ratings[i:]
         )
     # Two views at the same division have the same sun, so the relative illumination limit
     # never rules a pair out on its own: only the view pair matters.

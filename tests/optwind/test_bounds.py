@@ -136,3 +136,16 @@ def test_every_planner_stays_under_the_bound(planner):
 def test_gap_is_percent_of_the_bound():
     assert gap_pct(9.0, 12.0) == pytest.approx(25.0)
     assert gap_pct(0.0, 0.0) == 0.0
+
+
+def test_a_view_that_pairs_with_itself_counts_in_every_bound_explicit_form_too():
+    # relative view floor 0: the same view taken twice is a stereo pair (DESIGN §5 as scored)
+    th = {"angle_mode": "vector", "view_max_deg": 45, "illumination_deg": [0, 90],
+          "relative_view_deg": [0, 10], "relative_illumination_max_deg": None}
+    faces = [{"step": 0.5, "cap": 1.0}]
+    nodes = [(0, 0.0, 100.0, 10.0, [{"face": 0, "score": 0.5, "view": (0.0, 5.0), "sun": (0.0, 10.0)}])]
+    inst = optw_instance([[0.0]], nodes, faces=faces, thresholds=th, time_budget_s=100.0)
+    twice = score_plan(inst, Plan((Stop(0, (0, 0)),)))
+    assert twice.feasible and twice.J == 1.0
+    assert twice.achievable_max == 1.0
+    assert routing_free(inst).J == 1.0 and pytest.approx(1.0) == path_relaxation(inst, 5.0).J
