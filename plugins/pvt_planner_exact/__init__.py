@@ -30,7 +30,9 @@ from .model import ExactModel
 from .revisits import Copies, order_copies, with_copies
 
 DEFAULT_TIME_LIMIT_S = 60.0
-DEFAULT_WARM_START = "greedy"
+DEFAULT_WARM_START = "ils"
+WARM_SHARE = 0.25  # of the time limit, at most, for the warm start
+WARM_ILS_ITERATIONS = 300  # an iteration budget keeps the warm start (and so exact) reproducible
 MIN_SOLVE_S = 0.5  # even past the limit, time to read the warm start back as a solution
 # Building the model is quadratic in nodes and does not watch the clock: on fig-3-5-pit
 # (1,200 nodes) it took minutes against a 30 s limit. A few hundred nodes is what it is for.
@@ -222,10 +224,13 @@ def _warm_start(instance: Instance, request: PlanRequest) -> Plan | None:
     name = str(request.options.get("warm_start", "") or "")
     if not name or name == "exact":
         return None
-    return _sub_plan(instance, request, name, request.time_limit_s)
+    limit = float(request.time_limit_s or DEFAULT_TIME_LIMIT_S) * WARM_SHARE
+    options = {"iterations": WARM_ILS_ITERATIONS} if name == "ils" else {}
+    return _sub_plan(instance, request, name, limit, options)
 
 
-def _sub_plan(instance: Instance, request: PlanRequest, name: str, time_limit_s: float | None) -> Plan | None:
+def _sub_plan(instance: Instance, request: PlanRequest, name: str, time_limit_s: float | None,
+              options: dict[str, Any] | None = None) -> Plan | None:
     """Another planner's plan (None if it fails, or if the default greedy is blocked); a
     name that is not installed is an InputError."""
     from pvt_app.planning.run import with_defaults
@@ -234,10 +239,10 @@ def _sub_plan(instance: Instance, request: PlanRequest, name: str, time_limit_s:
     try:
         planner: PlannerPlugin = default_host().get("planners", name, None, "exact: option warm_start")
     except InputError:
-        if name in (DEFAULT_WARM_START, LARGE_PLANNER):
+        if name in ("greedy", DEFAULT_WARM_START, LARGE_PLANNER):
             return None
         raise
-    sub = PlanRequest(with_defaults(planner, {}), request.start, request.seed,
+    sub = PlanRequest(with_defaults(planner, options or {}), request.start, request.seed,
                       time_limit_s, None, request.cancelled, request.locked)
     try:
         return planner.plan(instance, sub)

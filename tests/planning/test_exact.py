@@ -126,7 +126,7 @@ def test_without_a_warm_start_the_optimum_is_the_same():
         inst = random_instance(seed)
         warm = run_planner("exact", inst, time_limit_s=30)
         cold = run_planner("exact:warm_start=", inst, time_limit_s=30)
-        assert cold.plan.meta["warm_start"] is None and warm.plan.meta["warm_start"] == "greedy"
+        assert cold.plan.meta["warm_start"] is None and warm.plan.meta["warm_start"] == "ils"
         assert pytest.approx(warm.score.J) == cold.score.J
 
 
@@ -239,7 +239,7 @@ def test_out_of_time_before_any_solution_returns_the_warm_start(monkeypatch):
     monkeypatch.setattr(pvt_planner_exact, "_solver", starved)
     inst = world_instance(build_world(load_site("pit-24-tight")))
     greedy = run_planner("greedy", inst, start=12)
-    exact = run_planner("exact", inst, start=12, time_limit_s=5)
+    exact = run_planner("exact:warm_start=greedy", inst, start=12, time_limit_s=5)
     assert exact.plan.meta["status"] == "UNKNOWN"
     assert exact.plan.meta["plan_from"].startswith("warm start")
     assert greedy.score.J > 0
