@@ -79,9 +79,12 @@ class ExactPlanner:
             status = solver.solve(model.model, _Progress(request, model.units))
         meta = _meta(solver, status, model, request.options.get("warm_start") if hinted else None)
         meta["revisits"] = _revisits_note(instance, copies)
-        if copies is None and "bound_J" in meta and not visit_once_suffices(instance):
-            meta["bound_J"] = _bound_with_revisits(instance, meta, meta["objective_J"], meta["bound_J"])
-            meta["gap_pct"] = gap_pct(meta["objective_J"], meta["bound_J"])
+        if "bound_J" in meta:
+            if copies is None and not visit_once_suffices(instance):
+                meta["bound_J"] = _bound_with_revisits(instance, meta, meta["objective_J"], meta["bound_J"])
+            else:  # both bounds hold for every plan: keep the tighter
+                meta["bound_J"] = max(min(meta["bound_J"], routing_free(instance).J), meta["objective_J"])
+            _proved_by_bound(meta)
         stops: tuple[Stop, ...] = ()
         meta["plan_from"] = "cp-sat"
         if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
@@ -156,6 +159,14 @@ def _meta(solver: cp_model.CpSolver, status: Any, model: ExactModel, warm: str |
         meta.update(objective_J=objective, bound_J=bound,
                     gap_pct=100.0 * (bound - objective) / bound if bound > 0 else 0.0)
     return meta
+
+
+def _proved_by_bound(meta: dict[str, Any]) -> None:
+    """The gap to the bound, and OPTIMAL when the plan meets a bound CP-SAT did not prove."""
+    meta["gap_pct"] = gap_pct(meta["objective_J"], meta["bound_J"])
+    if meta["status"] == "FEASIBLE" and meta["objective_J"] >= meta["bound_J"] - 1e-9:
+        meta["status"] = "OPTIMAL"
+        meta["status_note"] = "the plan meets an upper bound over every plan (pvt_app.optwind.bounds)"
 
 
 def _revisits_note(inst: Instance, copies: Copies | None) -> str:

@@ -244,3 +244,14 @@ def test_out_of_time_before_any_solution_returns_the_warm_start(monkeypatch):
     assert exact.plan.meta["plan_from"].startswith("warm start")
     assert greedy.score.J > 0
     assert exact.score.feasible and pytest.approx(greedy.score.J) == exact.score.J
+
+
+def test_a_plan_that_meets_a_bound_over_every_plan_is_optimal_even_if_cp_sat_stopped_short():
+    from pvt_planner_exact import _proved_by_bound
+
+    meta = {"status": "FEASIBLE", "objective_J": 9.0, "bound_J": 9.0}
+    _proved_by_bound(meta)
+    assert meta["status"] == "OPTIMAL" and meta["gap_pct"] == 0.0 and "upper bound" in meta["status_note"]
+    short = {"status": "FEASIBLE", "objective_J": 8.0, "bound_J": 10.0}
+    _proved_by_bound(short)
+    assert short["status"] == "FEASIBLE" and short["gap_pct"] == pytest.approx(20.0)
