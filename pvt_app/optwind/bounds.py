@@ -323,48 +323,48 @@ class _PathModel:
                 m.add_hint(m.get_bool_var_from_proto_index(i), int(i in ones))
 
     def _path(self, used: list[int]) -> None:
-        """A simple path from the start (to the end if named) as one circuit: a dummy node
-        closes it, skipped positions take their self-loop. With the end at the start, a
-        copy of the start stands for the return."""
+        """A simple path from the start as one circuit: a dummy node closes it, skipped
+        positions take their self-loop. With an end named, a terminal copy of it comes last
+        (the end position itself may also be passed earlier, imaging there)."""
         m, d = self.model, self.d
         index = {l: i for i, l in enumerate(used)}
-        ret = len(used) if self.end == self.start else None
-        dummy = len(used) + (ret is not None)
+        term = len(used) if self.end is not None else None
+        dummy = len(used) + (term is not None)
         arcs: list[tuple[int, int, Any]] = [(dummy, index[self.start], m.new_constant(1))]
         self.drive_m: list[Any] = []
         self.drive_ticks: list[Any] = []
+        self.empty_path = [self.y[self.start]]
         for a in used:
             if a != self.start:
                 arcs.append((index[a], index[a], ~self.y[a]))
             for b in used:
                 if a == b or b == self.start or not math.isfinite(d[a, b]):
                     continue
-                if self.end is not None and a == self.end and self.end != self.start:
-                    continue  # the end is last on the path
                 self._arc(arcs, a, b, index[a], index[b])
-            if ret is not None and math.isfinite(d[a, self.start]):
-                self._arc(arcs, a, self.start, index[a], ret, into_return=True)
-            if self.end is None or (a == self.end and ret is None):
-                arcs.append((index[a], dummy, m.new_bool_var(f"e{a}") if self.end is None else self.y[a]))
-        if ret is not None:
-            arcs.append((ret, dummy, m.new_constant(1)))
+            if term is None:
+                lit = m.new_bool_var(f"e{a}")
+                arcs.append((index[a], dummy, lit))
+            elif math.isfinite(d[a, self.end]):
+                lit = self._arc(arcs, a, self.end, index[a], term, into_end=True)  # type: ignore[arg-type]
+            else:
+                continue
+            if a == self.start:
+                self.empty_path.append(lit)
+        if term is not None:
+            arcs.append((term, dummy, m.new_constant(1)))
         m.add_circuit(arcs)
-        self.empty_path = [self.y[self.start]] + [
-            lit for a, b, lit in arcs
-            if (a, b) in ((index[self.start], dummy), (index[self.start], ret),
-                          (index[self.start], -1 if self.end is None else index[self.end]))
-        ] + ([self.y[self.end]] if self.end is not None and self.end != self.start else [])
 
-    def _arc(self, arcs: list, a: int, b: int, ia: int, ib: int, into_return: bool = False) -> None:  # type: ignore[type-arg]
+    def _arc(self, arcs: list, a: int, b: int, ia: int, ib: int, into_end: bool = False) -> Any:  # type: ignore[type-arg]
         m = self.model
-        arc = m.new_bool_var(f"x{a}_{b}{'r' if into_return else ''}")
+        arc = m.new_bool_var(f"x{a}_{b}{'e' if into_end else ''}")
         arcs.append((ia, ib, arc))
         leg_m = math.floor(self.d[a, b] * self.fd + 1e-9)
         leg_t = math.floor(self.d[a, b] / self.inst.v_eff * self.ft + 1e-9)
         self.drive_m.append(leg_m * arc)
         self.drive_ticks.append(leg_t * arc)
-        if not into_return:
+        if not into_end:
             m.add(self.tau[b] >= self.tau[a] + leg_t).only_enforce_if(arc)
+        return arc
 
     def _by(self, l: int, deadline: float) -> Any:
         """True only if position l is visited and first reached by `deadline` (a view

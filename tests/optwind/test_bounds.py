@@ -149,3 +149,14 @@ def test_a_view_that_pairs_with_itself_counts_in_every_bound_explicit_form_too()
     assert twice.feasible and twice.J == 1.0
     assert twice.achievable_max == 1.0
     assert routing_free(inst).J == 1.0 and pytest.approx(1.0) == path_relaxation(inst, 5.0).J
+
+
+def test_images_at_a_named_end_taken_on_the_way_count_in_the_path_relaxation():
+    # end position 1 is imaged early (window [0, 10]), then the rover goes on to position 2
+    # and comes back: the end's first arrival is not its last
+    dist = [[0.0, 5.0, 12.0], [5.0, 0.0, 10.0], [12.0, 10.0, 0.0]]
+    inst = optw_instance(dist, [(1, 0.0, 10.0, 0.0, 3.0), (2, 0.0, 100.0, 0.0, 4.0)], end=1,
+                         time_budget_s=100.0)
+    optimum = brute_force_optimum(inst, max_stops=2)
+    assert optimum == 7.0
+    assert pytest.approx(7.0) == path_relaxation(inst, 5.0).J
