@@ -21,7 +21,8 @@ Why the path relaxation holds for every allowed plan (the argument in full):
    taken" and `g_p` = "two taken valid views of p make a stereo pair" (ignoring the
    relative illumination limit on grids, which only allows more pairs).
 2. Positions, not times. Let S be the positions a plan has reached by the start of its
-   last image (the start included; with a named end, all it visits, and the end last).
+   last image (the start included; with a named end, all it visits, then the end again:
+   the end position may also be imaged on the way).
    Shortcut its walk to the simple path through S in first-visit order: by the triangle
    inequality (checked on load; for a table taken "as-given" the relaxation uses its
    shortest-path closure) it is no longer than the walk up to the last first visit. A
