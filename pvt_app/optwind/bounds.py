@@ -39,10 +39,14 @@ Why the path relaxation holds for every allowed plan (the argument in full):
 4. Positions and views that no plan can use are left out: a view at a node whose window
    closes before the rover could get there from the start (or that could not get back to
    the end in time or distance) is never taken.
+5. Times on the path: first arrivals along it grow by at least each leg's drive (the real
+   first visits do), and a view counted at position l needs l first reached by the close
+   of that view's window (the rover is at l when the image starts, so it got there first).
 
-Every feasible plan maps to a feasible point of the MIP with at least its J, so the MIP's
-optimum, and any dual bound on it, is ≥ J. The bound is loose where *when* matters more
-than *where* (faces lit only in divisions far apart); it knows nothing of windows beyond 4.
+Every feasible plan maps to a feasible point of the model with at least its J, so the
+model's optimum, and any proven bound on it, is ≥ J. The bound is loose where *when*
+matters more than *where* (faces lit only in late divisions at a position passed early: the
+model lets the rover be there for free, as if coming back cost nothing).
 """
 
 from __future__ import annotations
