@@ -23,6 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from pvt_app.optwind.bounds import faces_at
 from pvt_app.optwind.instance import Instance, instance_from_dict
 from pvt_app.optwind.plan import Stop
 from pvt_app.optwind.value import TOL, check_view
@@ -78,7 +79,7 @@ def order_copies(model: Any, copies: Copies) -> None:
 
 def visits_needed(inst: Instance, n: int) -> int:
     """How many stops at node n a plan may need (module docstring)."""
-    faces = [p for p in _faces_at(inst, n) if not check_view(inst, n, p).reason]
+    faces = [p for p in faces_at(inst, n) if not check_view(inst, n, p).reason]
     if not faces:
         return 0
     if inst.nodes[n].service_s <= 0:
@@ -103,12 +104,6 @@ def with_copies(inst: Instance, max_nodes: int) -> Copies | None:
         original += [n] * k
     doc.update(nodes=nodes, divisions=None, view=None, sun=None)
     return Copies(instance_from_dict(doc, f"{inst.source} (nodes copied for revisits)"), tuple(original))
-
-
-def _faces_at(inst: Instance, n: int) -> list[int]:
-    if inst.explicit:
-        return sorted({v.face for v in (inst.spec.nodes or [])[n].views})
-    return list(range(inst.n_faces))
 
 
 def _node_doc(inst: Instance, n: int) -> dict:  # type: ignore[type-arg]

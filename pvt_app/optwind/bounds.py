@@ -421,12 +421,13 @@ def visit_once_suffices(inst: Instance) -> bool:
     if inst.thresholds.relative_view_deg[0] <= TOL:
         return False
     for n, node in enumerate(inst.nodes):
-        if node.service_s > 0 and sum(not check_view(inst, n, p).reason for p in _faces_at(inst, n)) > 1:
+        if node.service_s > 0 and sum(not check_view(inst, n, p).reason for p in faces_at(inst, n)) > 1:
             return False
     return True
 
 
-def _faces_at(inst: Instance, n: int) -> list[int]:
+def faces_at(inst: Instance, n: int) -> list[int]:
+    """The faces a node could earn for: the ones it lists (explicit), or all (grid)."""
     if inst.explicit:
         return sorted({v.face for v in (inst.spec.nodes or [])[n].views})
     return list(range(inst.n_faces))
