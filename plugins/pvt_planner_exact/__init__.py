@@ -3,7 +3,8 @@ its best plan with a proven bound, so that heuristics' gaps are measured, not gu
 
 The formulation, its integer scaling and what it leaves out are in `model.py`. The plan's
 `meta` says how far the search got: `status` (OPTIMAL, FEASIBLE, INFEASIBLE, UNKNOWN),
-`objective_J`, `bound_J` and `gap_pct`.
+`objective_J`, `bound_J` and `gap_pct`. `bound_J` holds for every plan DESIGN §6 allows,
+revisits included; OPTIMAL means optimal among all of them.
 """
 
 from __future__ import annotations
@@ -19,19 +20,25 @@ from ortools.sat.python import cp_model
 
 from pvt_app.errors import InputError, PlanError
 from pvt_app.hookspecs import Register, hookimpl
+from pvt_app.optwind.bounds import gap_pct, path_relaxation, routing_free, visit_once_suffices
 from pvt_app.optwind.contract import Option, PlannerPlugin, PlanRequest
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import score_plan
 
 from .model import ExactModel
+from .revisits import Copies, order_copies, with_copies
 
 DEFAULT_TIME_LIMIT_S = 60.0
-DEFAULT_WARM_START = "greedy"
+DEFAULT_WARM_START = "ils"
+WARM_SHARE = 0.25  # of the time limit, at most, for the warm start
+WARM_ILS_ITERATIONS = 300  # an iteration budget keeps the warm start (and so exact) reproducible
 MIN_SOLVE_S = 0.5  # even past the limit, time to read the warm start back as a solution
 # Building the model is quadratic in nodes and does not watch the clock: on fig-3-5-pit
 # (1,200 nodes) it took minutes against a 30 s limit. A few hundred nodes is what it is for.
 DEFAULT_MAX_NODES = 600
+LARGE_PLANNER = "ils"  # its plan above max_nodes
+REVISIT_BOUND_S = 5.0  # the path relaxation's time when the model's own bound does not hold
 
 
 class ExactPlanner:
@@ -43,31 +50,74 @@ class ExactPlanner:
         Option("max_nodes", int, DEFAULT_MAX_NODES, "refuse instances with more nodes than this", minimum=1),
         Option("warm_start", str, DEFAULT_WARM_START,
                "planner whose plan seeds the search ('' for none); its time counts against the limit"),
+        Option("above_max_nodes", str, "bound",
+               "above max_nodes: 'bound' returns ils's plan (half the time) with a bound proved by "
+               "the path relaxation (the other half); 'refuse' refuses", choices=("bound", "refuse")),
     )
 
     def plan(self, instance: Instance, request: PlanRequest) -> Plan:
         clock = time.perf_counter()
         limit = int(request.options.get("max_nodes", DEFAULT_MAX_NODES))
         if len(instance.nodes) > limit:
-            raise PlanError(
-                f"exact: the instance has {len(instance.nodes)} nodes, more than max_nodes={limit}; "
-                "use greedy, tointrep or ils, or raise max_nodes"
-            )
-        model = ExactModel(instance, request.locked)
+            if request.options.get("above_max_nodes", "bound") == "refuse" or request.locked:
+                raise PlanError(
+                    f"exact: the instance has {len(instance.nodes)} nodes, more than max_nodes={limit}; "
+                    "use greedy, tointrep or ils, or raise max_nodes"
+                )
+            return self._beyond_the_model(instance, request, clock)
+        copies = None
+        if not request.locked and not visit_once_suffices(instance):
+            copies = with_copies(instance, limit)
+        model = ExactModel(copies.instance if copies else instance, request.locked)
+        if copies is not None:
+            order_copies(model, copies)
         warm = _warm_start(instance, request)
-        hinted = warm is not None and model.hint(warm.stops)
+        seed = None if warm is None else (copies.there(warm.stops) if copies else warm.stops)
+        hinted = seed is not None and model.hint(seed)
         solver = _solver(request, time.perf_counter() - clock)
         with _stop_when_cancelled(solver, request.cancelled):
             status = solver.solve(model.model, _Progress(request, model.units))
         meta = _meta(solver, status, model, request.options.get("warm_start") if hinted else None)
+        meta["revisits"] = _revisits_note(instance, copies)
+        if "bound_J" in meta:
+            if copies is None and not visit_once_suffices(instance):
+                meta["bound_J"] = _bound_with_revisits(instance, meta, meta["objective_J"], meta["bound_J"])
+            else:  # both bounds hold for every plan: keep the tighter
+                meta["bound_J"] = max(min(meta["bound_J"], routing_free(instance).J), meta["objective_J"])
+            _proved_by_bound(meta)
         stops: tuple[Stop, ...] = ()
         meta["plan_from"] = "cp-sat"
         if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
-            stops = without_idle_images(instance, model.stops(solver))
+            found = model.stops(solver)
+            stops = without_idle_images(instance, copies.back(found) if copies else found)
         elif warm is not None and score_plan(instance, warm).feasible:
             # CP-SAT ran out of time before it even read the hint back (a large model on a
             # loaded machine): the warm start is still the best plan known, so return it.
             stops, meta["plan_from"] = warm.stops, "warm start (CP-SAT found no solution in time)"
+        return Plan(stops, planner=self.name, meta=meta)
+
+    def _beyond_the_model(self, instance: Instance, request: PlanRequest, clock: float) -> Plan:
+        """Too many nodes for the route model (building it is quadratic and does not watch the
+        clock): the best plan ils finds in half the time, and a bound over every plan from
+        the path relaxation in the rest. OPTIMAL only when the two meet."""
+        limit = float(request.time_limit_s or DEFAULT_TIME_LIMIT_S)
+        plan = _sub_plan(instance, request, LARGE_PLANNER, limit / 2)
+        J = score_plan(instance, plan).J if plan is not None and score_plan(instance, plan).feasible else 0.0
+        left = limit - (time.perf_counter() - clock)
+        bound = routing_free(instance)
+        if J < bound.J - 1e-9:
+            relaxed = path_relaxation(instance, max(left, MIN_SOLVE_S))
+            bound = relaxed if relaxed.J < bound.J else bound
+        bound_J = max(bound.J, J)
+        meta: dict[str, Any] = {
+            "status": "OPTIMAL" if bound_J - 1e-9 <= J else "FEASIBLE",
+            "nodes": len(instance.nodes),
+            "objective_J": J, "bound_J": bound_J, "gap_pct": gap_pct(J, bound_J),
+            "bound_source": bound.source,
+            "plan_from": f"{LARGE_PLANNER} (the instance has more than max_nodes nodes: no CP-SAT route model)",
+            "wall_s": round(time.perf_counter() - clock, 3),
+        }
+        stops = plan.stops if plan is not None and J > 0 else ()
         return Plan(stops, planner=self.name, meta=meta)
 
 
@@ -108,6 +158,36 @@ def _meta(solver: cp_model.CpSolver, status: Any, model: ExactModel, warm: str |
         meta.update(objective_J=objective, bound_J=bound,
                     gap_pct=100.0 * (bound - objective) / bound if bound > 0 else 0.0)
     return meta
+
+
+def _proved_by_bound(meta: dict[str, Any]) -> None:
+    """The gap to the bound, and OPTIMAL when the plan meets a bound CP-SAT did not prove."""
+    meta["gap_pct"] = gap_pct(meta["objective_J"], meta["bound_J"])
+    if meta["status"] == "FEASIBLE" and meta["objective_J"] >= meta["bound_J"] - 1e-9:
+        meta["status"] = "OPTIMAL"
+        meta["status_note"] = "the plan meets an upper bound over every plan (pvt_app.optwind.bounds)"
+
+
+def _revisits_note(inst: Instance, copies: Copies | None) -> str:
+    if copies is not None:
+        return f"modelled: {len(copies.original)} node copies for {len(inst.nodes)} nodes"
+    if visit_once_suffices(inst):
+        return "not needed: no plan earns more by coming back to a node"
+    return "not modelled (too many copies, or locked stops): bound_J comes from pvt_app.optwind.bounds"
+
+
+def _bound_with_revisits(inst: Instance, meta: dict[str, Any], objective: float, once: float) -> float:
+    """The model stops at each node once, so its bound covers only such plans when a revisit
+    could earn more (bounds.visit_once_suffices): report that one as `bound_visit_once_J`,
+    and as `bound_J` a bound over every plan. OPTIMAL stands only if the two meet."""
+    meta["bound_visit_once_J"] = once
+    valid = routing_free(inst).J
+    if objective < valid - 1e-9:
+        valid = min(valid, path_relaxation(inst, REVISIT_BOUND_S).J)
+    if meta["status"] == "OPTIMAL" and objective < valid - 1e-9:
+        meta["status"] = "FEASIBLE"
+        meta["status_note"] = "optimal among plans that stop at each node once; a revisit may earn more"
+    return max(valid, objective)
 
 
 class _Progress(cp_model.CpSolverSolutionCallback):
@@ -154,16 +234,25 @@ def _warm_start(instance: Instance, request: PlanRequest) -> Plan | None:
     name = str(request.options.get("warm_start", "") or "")
     if not name or name == "exact":
         return None
+    limit = float(request.time_limit_s or DEFAULT_TIME_LIMIT_S) * WARM_SHARE
+    options = {"iterations": WARM_ILS_ITERATIONS} if name == "ils" else {}
+    return _sub_plan(instance, request, name, limit, options)
+
+
+def _sub_plan(instance: Instance, request: PlanRequest, name: str, time_limit_s: float | None,
+              options: dict[str, Any] | None = None) -> Plan | None:
+    """Another planner's plan (None if it fails, or if the default greedy is blocked); a
+    name that is not installed is an InputError."""
     from pvt_app.planning.run import with_defaults
 
     planner = request.planners.get(name)  # the planners of the host that called this one
     if planner is None:
-        if name == DEFAULT_WARM_START:
+        if name in ("greedy", DEFAULT_WARM_START, LARGE_PLANNER):
             return None
         known = ", ".join(sorted(request.planners)) or "none"
         raise InputError(None, "exact: option warm_start", f"unknown planner {name!r}; installed: {known}")
-    sub = PlanRequest(with_defaults(planner, {}), request.start, request.seed,
-                      request.time_limit_s, None, request.cancelled, request.locked, request.planners)
+    sub = PlanRequest(with_defaults(planner, options or {}), request.start, request.seed,
+                      time_limit_s, None, request.cancelled, request.locked, request.planners)
     try:
         return planner.plan(instance, sub)
     except PlanError:

@@ -126,7 +126,7 @@ def test_without_a_warm_start_the_optimum_is_the_same():
         inst = random_instance(seed)
         warm = run_planner("exact", inst, time_limit_s=30)
         cold = run_planner("exact:warm_start=", inst, time_limit_s=30)
-        assert cold.plan.meta["warm_start"] is None and warm.plan.meta["warm_start"] == "greedy"
+        assert cold.plan.meta["warm_start"] is None and warm.plan.meta["warm_start"] == "ils"
         assert pytest.approx(warm.score.J) == cold.score.J
 
 
@@ -162,9 +162,18 @@ def test_a_face_needing_three_views_is_refused():
         run_planner("exact", inst)
 
 
-def test_an_instance_above_max_nodes_is_refused_with_advice():
+def test_an_instance_above_max_nodes_is_refused_with_advice_when_asked():
     with pytest.raises(PlanError, match="30 nodes, more than max_nodes=10; use greedy"):
-        run_planner("exact:max_nodes=10", worked_example())
+        run_planner("exact:max_nodes=10:above_max_nodes=refuse", worked_example())
+
+
+def test_above_max_nodes_the_plan_comes_from_ils_with_a_proven_bound():
+    result = run_planner("exact:max_nodes=10", worked_example(), time_limit_s=4)
+    meta = result.plan.meta
+    assert meta["plan_from"].startswith("ils")
+    assert result.score.feasible and meta["objective_J"] == pytest.approx(result.score.J)
+    assert meta["bound_J"] == pytest.approx(5.0)  # J_max of the §3.4 example
+    assert meta["status"] == ("OPTIMAL" if result.score.J >= 5.0 - 1e-9 else "FEASIBLE")
 
 
 def test_the_same_plan_twice_with_one_worker():
@@ -230,8 +239,19 @@ def test_out_of_time_before_any_solution_returns_the_warm_start(monkeypatch):
     monkeypatch.setattr(pvt_planner_exact, "_solver", starved)
     inst = world_instance(build_world(load_site("pit-24-tight")))
     greedy = run_planner("greedy", inst, start=12)
-    exact = run_planner("exact", inst, start=12, time_limit_s=5)
+    exact = run_planner("exact:warm_start=greedy", inst, start=12, time_limit_s=5)
     assert exact.plan.meta["status"] == "UNKNOWN"
     assert exact.plan.meta["plan_from"].startswith("warm start")
     assert greedy.score.J > 0
     assert exact.score.feasible and pytest.approx(greedy.score.J) == exact.score.J
+
+
+def test_a_plan_that_meets_a_bound_over_every_plan_is_optimal_even_if_cp_sat_stopped_short():
+    from pvt_planner_exact import _proved_by_bound
+
+    meta = {"status": "FEASIBLE", "objective_J": 9.0, "bound_J": 9.0}
+    _proved_by_bound(meta)
+    assert meta["status"] == "OPTIMAL" and meta["gap_pct"] == 0.0 and "upper bound" in meta["status_note"]
+    short = {"status": "FEASIBLE", "objective_J": 8.0, "bound_J": 10.0}
+    _proved_by_bound(short)
+    assert short["status"] == "FEASIBLE" and short["gap_pct"] == pytest.approx(20.0)
