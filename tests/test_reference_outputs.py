@@ -22,9 +22,19 @@ def _printed(capsys, argv: list[str]) -> str:
     return capsys.readouterr().out
 
 
+#: Columns of the recorded compare table: planner, start, value, expected value, views,
+#: path, seconds. The seconds are timing; columns added later (issue 14's bound and gap)
+#: are checked in tests/planning/test_gaps.py, not here.
+RECORDED_HEADER = "planner start value % exp. value % views path (m) time (s)".split()
+RECORDED_ROW_FIELDS = 7
+
+
 def _compare_without_time(text: str) -> list[list[str]]:
-    """The compare table's rows with the last column (seconds) dropped."""
-    return [line.split()[:-1] for line in text.splitlines() if line.strip()]
+    """The compare table's recorded columns, with the seconds column dropped."""
+    lines = [line.split() for line in text.splitlines() if line.strip()]
+    header, rows = lines[0], lines[1:]
+    assert header[:len(RECORDED_HEADER)] == RECORDED_HEADER
+    return [RECORDED_HEADER[:-2]] + [row[:RECORDED_ROW_FIELDS - 1] for row in rows]
 
 
 def _rounded(value):
