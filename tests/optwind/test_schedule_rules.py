@@ -93,7 +93,8 @@ def optw_instances(draw):
     n_positions = draw(st.integers(2, 6))
     xy = np.array(draw(st.lists(st.tuples(st.integers(0, 50), st.integers(0, 50)), min_size=n_positions,
                                 max_size=n_positions)), float)
-    dist = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1)).round(1).tolist()
+    # Unrounded: rounding can break the triangle inequality, which an instance must keep.
+    dist = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1)).tolist()
     nodes = []
     for _ in range(draw(st.integers(2, 8))):
         opens = draw(st.integers(0, 80))
