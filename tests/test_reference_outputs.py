@@ -25,7 +25,7 @@ def _printed(capsys, argv: list[str]) -> str:
 #: Columns of the recorded compare table: planner, start, value, expected value, views,
 #: path, seconds. The seconds are timing; columns added later (issue 14's bound and gap)
 #: are checked in tests/planning/test_gaps.py, not here.
-RECORDED_HEADER = "planner start value % exp. value % views path (m) time (s)".split()
+RECORDED_HEADER = ["planner", "start", "value", "%", "exp.", "value", "%", "views", "path", "(m)", "time", "(s)"]
 RECORDED_ROW_FIELDS = 7
 
 
