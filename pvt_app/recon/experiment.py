@@ -62,6 +62,13 @@ if TYPE_CHECKING:
 Progress = Callable[[str], None] | None
 #: ICP reach for the refined score, in τ: takes out misplacements of a few τ, no more.
 REFINE_REACH_TAU = 5.0
+#: A face is reconstructed when at least this share of its truth samples is within 2τ.
+RECONSTRUCTED_SHARE = 0.5
+
+
+def is_reconstructed(coverage: float) -> bool:
+    """The pair experiment's rule: coverage at 2τ of at least `RECONSTRUCTED_SHARE`."""
+    return coverage >= RECONSTRUCTED_SHARE
 
 
 def planned_pairs(score: Any) -> dict[int, tuple[int, int]]:
@@ -152,7 +159,7 @@ class FaceScorer:
         coverage = float(np.mean(to_model <= d)) if len(samples) else 0.0
         precision = float(np.mean(to_truth <= d)) if len(on_face) else 0.0
         return {"points_on_face": int(len(on_face)), "coverage": coverage, "precision": precision,
-                "f_score": f_score(precision, coverage), "reconstructed": coverage >= 0.5}
+                "f_score": f_score(precision, coverage), "reconstructed": is_reconstructed(coverage)}
 
 
 def _seen_and_lit(rays: Any, samples: np.ndarray, normals: np.ndarray, view: Any,
