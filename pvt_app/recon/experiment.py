@@ -91,6 +91,12 @@ def seeing_nodes(world: Any, face: int) -> list[tuple[int, int]]:
     return [(int(t), int(pos)) for t in divisions for pos in positions]
 
 
+def draw_pairs(world: Any, face: int, trials: int, rng: np.random.Generator) -> list[tuple[tuple[int, int], ...]]:
+    """`trials` pairs of distinct nodes drawn uniformly from `seeing_nodes(world, face)`."""
+    nodes = seeing_nodes(world, face)
+    return [tuple(nodes[i] for i in rng.choice(len(nodes), 2, replace=False)) for _ in range(trials)]
+
+
 def default_tau(world: Any, ranges_m: list[float], width_px: int) -> float:
     """τ (m): the site's target resolution, or eq. 4.1's resolution at the median range for
     images `width_px` wide (the pictures actually taken)."""
@@ -311,8 +317,7 @@ def _experiment(backends: Backends, trials: int, seed: int, planner: str, pixels
     rng = np.random.default_rng(seed)
     draws = {}
     for face in sorted(pairs):
-        nodes = seeing_nodes(world, face)
-        draws[face] = [tuple(nodes[i] for i in rng.choice(len(nodes), 2, replace=False)) for _ in range(trials)]
+        draws[face] = draw_pairs(world, face, trials, rng)
     flat = [(face, t, pos) for face in sorted(draws) for pair in draws[face] for (t, pos) in pair]
     random_names = render_random_views(backends, result.plan, result.score, seed, size, flat, work / "random",
                                        progress)
