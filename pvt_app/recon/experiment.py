@@ -62,6 +62,13 @@ if TYPE_CHECKING:
 Progress = Callable[[str], None] | None
 #: ICP reach for the refined score, in τ: takes out misplacements of a few τ, no more.
 REFINE_REACH_TAU = 5.0
+#: A face is reconstructed when at least this share of its truth samples is within 2τ.
+RECONSTRUCTED_SHARE = 0.5
+
+
+def is_reconstructed(coverage: float) -> bool:
+    """The pair experiment's rule: coverage at 2τ of at least `RECONSTRUCTED_SHARE`."""
+    return coverage >= RECONSTRUCTED_SHARE
 
 
 def planned_pairs(score: Any) -> dict[int, tuple[int, int]]:
@@ -82,6 +89,12 @@ def seeing_nodes(world: Any, face: int) -> list[tuple[int, int]]:
     positions = np.flatnonzero(world.visible[:, face])
     divisions = np.flatnonzero(world.lit[:, face])
     return [(int(t), int(pos)) for t in divisions for pos in positions]
+
+
+def draw_pairs(world: Any, face: int, trials: int, rng: np.random.Generator) -> list[tuple[tuple[int, int], ...]]:
+    """`trials` pairs of distinct nodes drawn uniformly from `seeing_nodes(world, face)`."""
+    nodes = seeing_nodes(world, face)
+    return [tuple(nodes[i] for i in rng.choice(len(nodes), 2, replace=False)) for _ in range(trials)]
 
 
 def default_tau(world: Any, ranges_m: list[float], width_px: int) -> float:
@@ -152,7 +165,7 @@ class FaceScorer:
         coverage = float(np.mean(to_model <= d)) if len(samples) else 0.0
         precision = float(np.mean(to_truth <= d)) if len(on_face) else 0.0
         return {"points_on_face": int(len(on_face)), "coverage": coverage, "precision": precision,
-                "f_score": f_score(precision, coverage), "reconstructed": coverage >= 0.5}
+                "f_score": f_score(precision, coverage), "reconstructed": is_reconstructed(coverage)}
 
 
 def _seen_and_lit(rays: Any, samples: np.ndarray, normals: np.ndarray, view: Any,
@@ -304,8 +317,7 @@ def _experiment(backends: Backends, trials: int, seed: int, planner: str, pixels
     rng = np.random.default_rng(seed)
     draws = {}
     for face in sorted(pairs):
-        nodes = seeing_nodes(world, face)
-        draws[face] = [tuple(nodes[i] for i in rng.choice(len(nodes), 2, replace=False)) for _ in range(trials)]
+        draws[face] = draw_pairs(world, face, trials, rng)
     flat = [(face, t, pos) for face in sorted(draws) for pair in draws[face] for (t, pos) in pair]
     random_names = render_random_views(backends, result.plan, result.score, seed, size, flat, work / "random",
                                        progress)
