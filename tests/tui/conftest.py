@@ -66,5 +66,10 @@ def _status(app) -> str:
     return str(app.screen.query_one("#job-status").render())
 
 
+def shown(app, selector: str) -> str:
+    """What a widget of the current screen shows now."""
+    return str(app.screen.query_one(selector).render())
+
+
 def status_text(app) -> str:
     return _status(app)

@@ -40,11 +40,10 @@ async def test_cancel_keeps_the_best_plan_and_a_stubborn_one_is_stopped_hard(mak
             await wait_for(pilot, lambda: control.running is not None)
             await pilot.press("c")
             await wait_for(pilot, lambda: control.running is None, timeout=15)
-            await pilot.pause()
-            assert f"{name}: cancelled" in status_text(app) and expected in status_text(app)
+            await wait_for(pilot, lambda n=name, e=expected: f"{n}: cancelled" in status_text(app) and e in status_text(app),
+                           what="the cancel status")
         # The patient planner's plan was kept, marked as cancelled; the stubborn one gave none.
         assert [p.label for p in app.workspace.plans] == ["patient"]
         assert "cancelled" in app.workspace.plans[0].note
         await pilot.press("c")
-        await pilot.pause()
-        assert any("No planner is running" in n for n in notices(app))
+        await wait_for(pilot, lambda: any("No planner is running" in n for n in notices(app)), what="the notice")

@@ -21,8 +21,8 @@ async def test_export_and_report_the_selected_plan(make, tmp_path):
     async with app.run_test(size=SIZE) as pilot:
         await world_ready(pilot)
         await pilot.press("x")  # nothing selected yet: says so
-        await pilot.pause()
-        assert any("Select a plan first" in str(n.message) for n in app._notifications)
+        await wait_for(pilot, lambda: any("Select a plan first" in str(n.message) for n in app._notifications),
+                       what="the notice")
         await run_planner_in_app(pilot, "tointrep")
         out = tmp_path / "plan.geojson"
         await _answer(pilot, "x", str(out))

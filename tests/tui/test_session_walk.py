@@ -6,11 +6,7 @@ from textual.widgets import DataTable
 
 from pvt_app.rehearsal import build_timeline
 from pvt_app.tui.screens.rehearse import value_text
-from tests.tui.conftest import SIZE, run_planner_in_app, wait_for, world_ready
-
-
-def shown(app, selector: str) -> str:
-    return str(app.screen.query_one(selector).render())
+from tests.tui.conftest import SIZE, run_planner_in_app, shown, wait_for, world_ready
 
 
 async def test_open_plan_compare_select_rehearse(make):
@@ -26,18 +22,18 @@ async def test_open_plan_compare_select_rehearse(make):
         assert table.row_count == 2
         # Sort by value (best first): tointrep's 100 % above greedy's 90 %.
         app.screen.action_sort("value")
-        await pilot.pause()
+        await wait_for(pilot, lambda: table.get_row_at(0)[1] == "tointrep", what="the sorted table")
         assert table.get_row_at(0)[1] == "tointrep" and table.get_row_at(0)[2] == f"{ws.plans[1].score.value_pct:.1f}"
         # Select the row under the cursor (tointrep) with Enter.
         table.focus()
         table.move_cursor(row=0)
         await pilot.press("enter")
-        await pilot.pause()
-        assert ws.selected == 1 and "tointrep" in shown(app, "#selected-summary")
+        await wait_for(pilot, lambda: ws.selected == 1 and "tointrep" in shown(app, "#selected-summary"),
+                       what="the selected plan")
 
         await pilot.press("5")
-        await wait_for(pilot, lambda: app.current_mode == "rehearse", what="rehearse screen")
-        await pilot.pause()
+        await wait_for(pilot, lambda: app.current_mode == "rehearse" and bool(app.screen.query("#rehearsal-value")),
+                       what="rehearse screen")
         entry = ws.current
         tl = build_timeline(ws.world, ws.inst, entry.plan, entry.score)
         ends = {tl.last_event_of_stop(k): k for k in range(len(entry.score.stops))}
@@ -45,8 +41,8 @@ async def test_open_plan_compare_select_rehearse(make):
         for step, event in enumerate(tl.events):
             if step:
                 await pilot.press("right")
-                await pilot.pause()
-            assert ws.step == step
+            await wait_for(pilot, lambda s=step: ws.step == s and f"step {s + 1} of" in shown(app, "#rehearsal-clock"),
+                           what=f"step {step}")
             text = shown(app, "#rehearsal-value")
             assert text == value_text(event)
             if event.kind == "image":
@@ -58,7 +54,7 @@ async def test_open_plan_compare_select_rehearse(make):
             assert f"step {step + 1} of {len(tl)}" in shown(app, "#rehearsal-clock")
         assert f"value {entry.score.value_pct:.2f}%" in shown(app, "#rehearsal-value")
         await pilot.press("right")  # past the end: stays on the last step
-        await pilot.pause()
+        await pilot.pause(0.2)
         assert ws.step == len(tl) - 1
 
 
@@ -68,17 +64,16 @@ async def test_go_to_time_and_play(make):
         await world_ready(pilot)
         await run_planner_in_app(pilot, "tointrep")
         await pilot.press("5")
-        await wait_for(pilot, lambda: app.current_mode == "rehearse")
-        await pilot.pause()
+        await wait_for(pilot, lambda: app.current_mode == "rehearse" and bool(app.screen.query("#rehearsal-clock")))
         titles = {c.title for c in app.get_system_commands(app.screen)}
         assert {"Next", "Go to time", "Play/pause", "Save session", "Plan", "Help"} <= titles  # palette lists keys
         tl = app.workspace.timeline()
         target = tl.events[len(tl) // 2]
         await pilot.press("g")
-        await pilot.pause()
+        await wait_for(pilot, lambda: bool(app.screen.query("#prompt-input")), what="the prompt")
         typed = f"{target.t_start_s / 3600 + 1e-4:.4f}"
         await pilot.press(*typed, "enter")
-        await pilot.pause()
+        await wait_for(pilot, lambda: app.workspace.step == tl.index_at(float(typed) * 3600), what="the step at the time")
         assert app.workspace.step == tl.index_at(float(typed) * 3600) >= len(tl) // 2
         await pilot.press("home")
         await pilot.press("plus", "plus", "plus", "plus")  # 10 events per second

@@ -9,7 +9,7 @@ import shutil
 from textual.widgets import Input
 
 from pvt_app.session import read_session_file
-from tests.tui.conftest import SIZE, run_planner_in_app, wait_for, world_ready
+from tests.tui.conftest import SIZE, run_planner_in_app, shown, wait_for, world_ready
 
 
 async def test_site_form_validates_saves_and_rebuilds(make, tmp_path, sites_dir):
@@ -23,16 +23,13 @@ async def test_site_form_validates_saves_and_rebuilds(make, tmp_path, sites_dir)
         field = app.screen.query_one("#field-mission-divisions", Input)
         field.focus()
         field.value = "zero"
-        await pilot.pause()
-        error = str(app.screen.query_one("#field-mission-divisions-error").render())
-        assert "integer" in error
+        await wait_for(pilot, lambda: "integer" in shown(app, "#field-mission-divisions-error"), what="the field error")
         assert "problem" in str(app.screen.query_one("#form-status").render())
         await pilot.press("escape", "w")  # refused while invalid
-        await pilot.pause()
+        await wait_for(pilot, lambda: any(n.title == "Not saved" for n in app._notifications), what="the refusal")
         assert "divisions: 5" in site.read_text()
         field.value = "6"
-        await pilot.pause()
-        assert str(app.screen.query_one("#field-mission-divisions-error").render()).strip() == ""
+        await wait_for(pilot, lambda: shown(app, "#field-mission-divisions-error").strip() == "", what="the error cleared")
         await pilot.press("escape", "w")
         await wait_for(pilot, lambda: app.workspace.world is not None and app.workspace.world.n_divisions == 6,
                        what="the rebuilt world")
@@ -51,7 +48,6 @@ async def test_session_saves_and_resumes(make, tmp_path):
         app.workspace.select(1)
         app.workspace.step = 4
         app.save_session(str(path))
-        await pilot.pause()
     data = read_session_file(path)
     assert data["format"] == "pvt-session/1" and [p["label"] for p in data["plans"]] == ["greedy", "tointrep"]
 
@@ -59,17 +55,17 @@ async def test_session_saves_and_resumes(make, tmp_path):
     async with again.run_test(size=SIZE) as pilot:
         await wait_for(pilot, lambda: again.current_mode == "rehearse" and len(again.workspace.plans) == 2,
                        what="the restored session")
-        await pilot.pause()
         ws = again.workspace
+        await wait_for(pilot, lambda: again.screen.is_mounted and bool(again.screen.query("#rehearsal-clock"))
+                       and "step 5 of" in shown(again, "#rehearsal-clock"), what="the restored step")
         assert ws.selected == 1 and ws.step == 4
         assert ws.current.plan.stops == app.workspace.plans[1].plan.stops
-        assert "step 5 of" in str(again.screen.query_one("#rehearsal-clock").render())
 
     path.write_text(json.dumps({**data, "selcted": 1}))
     broken = make(None, session=str(path))
     async with broken.run_test(size=SIZE) as pilot:
-        await pilot.pause()
-        assert any("selcted" in str(n.message) for n in broken._notifications)
+        await wait_for(pilot, lambda: any("selcted" in str(n.message) for n in broken._notifications),
+                       what="the notice naming the bad key")
         assert broken.workspace.plans == []
 
 
@@ -91,12 +87,11 @@ async def test_rehearsal_shows_the_picture_of_a_step(make, tmp_path):
         await pilot.press("5")
         await wait_for(pilot, lambda: app.current_mode == "rehearse")
         app.screen._go(k)
-        await pilot.pause()
-        caption = str(app.screen.query_one("#picture-caption").render())
-        assert f"picture of face {first.face} at stop {first.stop}" in caption
-        assert app.screen.query(".picture-image") or "cannot show images" in caption
+        expected = f"picture of face {first.face} at stop {first.stop}"
+        await wait_for(pilot, lambda: expected in shown(app, "#picture-caption")
+                       and (bool(app.screen.query(".picture-image")) or "cannot show images" in shown(app, "#picture-caption")),
+                       what="the picture of the step")
         app.screen._go(k + 1)
-        await pilot.pause()
         nxt = tl.events[k + 1]
         if nxt.kind == "image":
-            assert "not in" in str(app.screen.query_one("#picture-caption").render())
+            await wait_for(pilot, lambda: "not in" in shown(app, "#picture-caption"), what="the missing picture noted")
