@@ -6,6 +6,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from functools import partial
 from pathlib import Path
+from typing import Any
 
 from textual import on, work
 from textual.app import App, SystemCommand
@@ -67,6 +68,12 @@ class PvtApp(App[None]):
         self.settings = self._read_settings()
         self._initial_site, self._run_dir, self._session_path = site, run_dir, session
         self._pending_session: tuple[dict, str] | None = None  # type: ignore[type-arg]
+
+    def run(self, *args: Any, **kwargs: Any) -> None:  # type: ignore[override]
+        from pvt_app.tui.terminal import probe_image_support
+
+        self._image_problem = probe_image_support()  # before Textual reads the keyboard
+        super().run(*args, **kwargs)
 
     def _read_settings(self) -> Settings:
         try:
