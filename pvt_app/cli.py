@@ -445,8 +445,18 @@ def cmd_bench_tui(args: argparse.Namespace) -> int:
 # ---------------------------------------------------------------------------------------
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return f"pvt {version('pvt')}"
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return "pvt (version unknown: not installed)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="pvt", description="Planned-view-trajectory mission planner.")
+    p.add_argument("--version", action="version", version=_version())
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 
     def add(name: str, fn: Callable[[argparse.Namespace], int] | None, help: str) -> argparse.ArgumentParser:

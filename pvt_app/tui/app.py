@@ -45,11 +45,12 @@ class PvtApp(App[None]):
         Binding("4", "switch_mode('edit')", "Edit"),
         Binding("5", "switch_mode('rehearse')", "Rehearse"),
         Binding("question_mark,f1", "help", "Help", key_display="?"),
-        Binding("ctrl+s", "save_session", "Save session"),
-        Binding("ctrl+o", "open_session", "Open session"),
-        Binding("v", "viewer", "3D view"),
-        Binding("x", "export", "Export plan"),
-        Binding("m", "report", "Report"),
+        # Shown in the help and the palette (ctrl+p), not the footer, so every footer fits.
+        Binding("ctrl+s", "save_session", "Save session", show=False),
+        Binding("ctrl+o", "open_session", "Open session", show=False),
+        Binding("v", "viewer", "3D view", show=False),
+        Binding("x", "export", "Export plan", show=False),
+        Binding("m", "report", "Report", show=False),
         Binding("q", "quit", "Quit"),
     ]
 
@@ -69,11 +70,12 @@ class PvtApp(App[None]):
         self._initial_site, self._run_dir, self._session_path = site, run_dir, session
         self._pending_session: tuple[dict, str] | None = None  # type: ignore[type-arg]
 
-    def run(self, *args: Any, **kwargs: Any) -> None:  # type: ignore[override]
+    def run(self, *args: Any, **kwargs: Any) -> Any:
         from pvt_app.tui.terminal import probe_image_support
 
-        self._image_problem = probe_image_support()  # before Textual reads the keyboard
-        super().run(*args, **kwargs)
+        if not kwargs.get("headless"):
+            self._image_problem = probe_image_support()  # before Textual reads the keyboard
+        return super().run(*args, **kwargs)
 
     def _read_settings(self) -> Settings:
         try:
@@ -299,7 +301,8 @@ class PvtApp(App[None]):
         if entry is None or world is None:
             self.notify("Select a plan first (3, Enter on a row).", severity="warning")
             return
-        self.push_screen(Prompt("Write the Markdown report into the folder", f"report-{slug(entry.label)}"),
+        self.push_screen(Prompt("Write the Markdown report into the folder",
+                                f"report-{slug(world.site.name)}-{slug(entry.label)}"),
                          self._report_answered)
 
     def _report_answered(self, out_dir: str | None) -> None:

@@ -49,9 +49,11 @@ class StopDialog(ModalScreen[Stop | None]):
 
     BINDINGS = [Binding("escape", "dismiss(None)", "Cancel")]
 
-    def __init__(self, inst: Instance, stop: Stop | None, title: str) -> None:
+    def __init__(self, inst: Instance, stop: Stop | None, title: str,
+                 between: tuple[int | None, int | None] = (None, None)) -> None:
         super().__init__()
         self.inst, self.stop, self.title_text = inst, stop, title
+        self.between = between  # the divisions of the stops before and after this one
 
     def compose(self) -> ComposeResult:
         t, l = divmod(self.stop.node, self.inst.n_positions) if self.stop else (0, self.inst.spec.positions.start)
@@ -93,7 +95,20 @@ class StopDialog(ModalScreen[Stop | None]):
         t, l = divmod(stop.node, self.inst.n_positions)
         ok = absolute_ratings(self.inst)
         valid = [p for p in range(self.inst.n_faces) if ok.view_ok[l, p] and ok.sun_ok[t, p]]
-        hint.update(f"valid views here (lit and seen within the thresholds): {' '.join(map(str, valid)) or 'none'}")
+        text = f"valid views here (lit and seen within the thresholds): {' '.join(map(str, valid)) or 'none'}"
+        if order := self._order_problem(t):
+            text += f"\n[b red]{order}[/]"
+        hint.update(text)
+
+    def _order_problem(self, t: int) -> str:
+        """Stops run forward in time: a division before the previous stop's, or after the
+        next stop's, makes the plan infeasible."""
+        before, after = self.between
+        if before is not None and t < before:
+            return f"division {t} is before the previous stop's division {before}: the rover cannot go back in time"
+        if after is not None and t > after:
+            return f"division {t} is after the next stop's division {after}: that stop's window will have closed"
+        return ""
 
     @on(Input.Submitted)
     def _answered(self) -> None:

@@ -13,6 +13,7 @@ from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import PlanScore, score_plan
 from pvt_app.rehearsal import Timeline, build_timeline, load_captures
 from pvt_app.session import SavedPlan, Session
+from pvt_app.tui.texts import unique_label
 
 if TYPE_CHECKING:
     from pvt_app.site.loader import LoadedSite
@@ -31,7 +32,7 @@ class PlanEntry:
 
     @property
     def edited(self) -> bool:
-        return self.label.endswith("(edited)")
+        return "(edited)" in self.label
 
 
 class Workspace:
@@ -68,6 +69,7 @@ class Workspace:
         return score_plan(self.inst, plan)
 
     def add_plan(self, label: str, plan: Plan, seconds: float = 0.0, note: str = "") -> int:
+        label = unique_label(label, (p.label for p in self.plans))
         self.plans.append(PlanEntry(label, plan, self.score(plan), seconds, note))
         return len(self.plans) - 1
 

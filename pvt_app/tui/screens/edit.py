@@ -4,6 +4,7 @@ the locked stops."""
 
 from __future__ import annotations
 
+from rich.text import Text
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
@@ -11,11 +12,13 @@ from textual.containers import Vertical
 from textual.widgets import DataTable, Static
 
 from pvt_app.optwind.plan import Stop
+from pvt_app.optwind.value import PlanScore
 from pvt_app.planning.job import PlanJob
 from pvt_app.planning.run import PlannerSpec
 from pvt_app.tui.dialogs import PlannerChoice, StopDialog
 from pvt_app.tui.messages import PlansChanged
 from pvt_app.tui.screens.base import PvtScreen
+from pvt_app.tui.texts import in_hours, violation_stop
 from pvt_app.tui.widgets.job_control import JobControl
 
 #: Planners known to keep PlanRequest.locked stops; others are offered too, and checked.
@@ -28,17 +31,28 @@ def keeps_locked(stops: tuple[Stop, ...], locked: tuple[Stop, ...]) -> bool:
     return all(any(x == (s.node, s.faces) for x in it) for s in locked)
 
 
+def score_line(sc: PlanScore) -> str:
+    """The plan's value, or, for a plan that breaks a rule, the rule (in hours) first: its
+    value cannot be earned as planned."""
+    head = f"views {sc.n_views}   path {sc.path_length_m:.0f} m"
+    if sc.feasible:
+        return (f"value {sc.value_pct:.1f}%   expected value {sc.expected_value_pct:.1f}%   {head}   "
+                "[green]feasible[/]")
+    return (f"[b red]INFEASIBLE[/]: {in_hours(sc.violation or '')}   value — (not earned as planned; "
+            f"{sc.value_pct:.1f}% if it could be flown)   {head}")
+
+
 class EditScreen(PvtScreen):
     AUTO_FOCUS = "#stops"
     BINDINGS = [
-        Binding("a", "add", "Add stop"),
-        Binding("e", "change", "Change stop"),
-        Binding("d", "delete", "Delete stop"),
-        Binding("left_square_bracket", "move(-1)", "Move up"),
-        Binding("right_square_bracket", "move(1)", "Move down"),
-        Binding("l", "lock", "Lock/unlock"),
-        Binding("c", "complete", "Complete around locks"),
-        Binding("escape", "cancel", "Cancel run", show=False),
+        Binding("a", "add", "Add"),
+        Binding("e", "change", "Change"),
+        Binding("d", "delete", "Delete"),
+        Binding("left_square_bracket", "move(-1)", "Up", key_display="["),
+        Binding("right_square_bracket", "move(1)", "Down", key_display="]"),
+        Binding("l", "lock", "Lock"),
+        Binding("c", "complete", "Complete"),
+        Binding("escape", "cancel", "Stop the completing planner", show=False),
     ]
 
     def compose_body(self) -> ComposeResult:
@@ -50,8 +64,8 @@ class EditScreen(PvtScreen):
 
     def on_mount(self) -> None:
         self.query_one("#stops", DataTable).add_columns(
-            "stop", "lock", "div", "pos", "arrive (h)", "start (h)", "leg (m)", "views (face: earned, why)",
-            "value %", "exp. %")
+            "stop", "lock", "div", "pos", "arrive (h)", "start (h)", "leg (m)", "value %", "exp. %",
+            "views (face: earned, why)")
         self.refresh_view()
 
     @property
@@ -73,19 +87,18 @@ class EditScreen(PvtScreen):
             self.query_one("#edit-score", Static).update("")
             return
         title.update(f"editing [b]{entry.label}[/b]   (a add, e change, d delete, [ ] move, l lock, c complete)")
+        broken = violation_stop(entry.score.violation)
         for k, (stop, s) in enumerate(zip(entry.plan.stops, entry.score.stops)):
             t, l = divmod(stop.node, inst.n_positions)
             views = "; ".join(f"{v.face}: {v.earned:g} {v.reason}" for v in s.views) or "-"
-            table.add_row(str(k), "🔒" if stop.locked else "", str(t), str(l), f"{s.arrival_s / 3600:.2f}",
-                          f"{s.start_s / 3600:.2f}", f"{s.leg_m:.0f}", views, f"{s.cumulative_value_pct:.1f}",
-                          f"{s.cumulative_expected_pct:.1f}")
+            cells = [f"✗ {k}" if k == broken else str(k), "🔒" if stop.locked else "", str(t), str(l),
+                     f"{s.arrival_s / 3600:.2f}", f"{s.start_s / 3600:.2f}", f"{s.leg_m:.0f}",
+                     f"{s.cumulative_value_pct:.1f}", f"{s.cumulative_expected_pct:.1f}", views]
+            style = "bold red" if k == broken else ""
+            table.add_row(*(Text(c, style=style) for c in cells), key=str(k))
         if entry.plan.stops:
             table.move_cursor(row=max(0, min(keep, len(entry.plan.stops) - 1)))
-        sc = entry.score
-        state = "[green]feasible[/]" if sc.feasible else f"[b red]INFEASIBLE[/]: {sc.violation}"
-        self.query_one("#edit-score", Static).update(
-            f"value {sc.value_pct:.1f}%   expected value {sc.expected_value_pct:.1f}%   views {sc.n_views}   "
-            f"path {sc.path_length_m:.0f} m   {state}")
+        self.query_one("#edit-score", Static).update(score_line(entry.score))
 
     def _apply(self, stops: tuple[Stop, ...], cursor: int) -> None:
         self.ws.edit_current(stops)
@@ -108,7 +121,8 @@ class EditScreen(PvtScreen):
             if stop is not None:
                 self._apply(self._stops[:at] + (stop,) + self._stops[at:], at)
 
-        self.app.push_screen(StopDialog(self.ws.inst, None, f"Add a stop after stop {at - 1}"), added)  # type: ignore[arg-type]
+        self.app.push_screen(StopDialog(self.ws.inst, None, f"Add a stop after stop {at - 1}",  # type: ignore[arg-type]
+                                        self._divisions_around(at - 1, at)), added)
 
     def action_change(self) -> None:
         if not self._need_plan() or not self._stops:
@@ -119,7 +133,14 @@ class EditScreen(PvtScreen):
             if stop is not None:
                 self._apply(self._stops[:k] + (stop,) + self._stops[k + 1:], k)
 
-        self.app.push_screen(StopDialog(self.ws.inst, self._stops[k], f"Change stop {k}"), changed)  # type: ignore[arg-type]
+        self.app.push_screen(StopDialog(self.ws.inst, self._stops[k], f"Change stop {k}",  # type: ignore[arg-type]
+                                        self._divisions_around(k - 1, k + 1)), changed)
+
+    def _divisions_around(self, before: int, after: int) -> tuple[int | None, int | None]:
+        """The divisions of the stops a new or changed stop goes between (None: no such stop)."""
+        n, stops = self.ws.inst.n_positions, self._stops  # type: ignore[union-attr]
+        return (stops[before].node // n if 0 <= before < len(stops) else None,
+                stops[after].node // n if 0 <= after < len(stops) else None)
 
     def action_delete(self) -> None:
         if self._need_plan() and self._stops:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import VerticalScroll
@@ -22,16 +24,21 @@ action below. Press `escape` or `?` to close this help.
 """
 
 
-def key_table(title: str, bindings: list[Binding]) -> str:
+KeyDisplay = Callable[[Binding], str]
+
+
+def key_table(title: str, bindings: list[Binding], display: KeyDisplay) -> str:
     rows = [f"\n## {title}\n", "| key | action |", "|---|---|"]
     for b in bindings:
         if b.description:
-            rows.append(f"| `{b.key_display or b.key}` | {b.description} |")
+            keys = " / ".join(display(Binding(k, b.action)) for k in b.key.split(","))
+            rows.append(f"| `{b.key_display or keys}` | {b.description} |")
     return "\n".join(rows)
 
 
-def help_markdown(sections: dict[str, list[Binding]]) -> str:
-    return INTRO + "\n".join(key_table(t, b) for t, b in sections.items())
+def help_markdown(sections: dict[str, list[Binding]], display: KeyDisplay = lambda b: b.key) -> str:
+    """Keys as the footer shows them (`[`, `-`, `ctrl+s`), not by their names."""
+    return INTRO + "\n".join(key_table(t, b, display) for t, b in sections.items())
 
 
 class HelpScreen(ModalScreen[None]):
@@ -43,4 +50,4 @@ class HelpScreen(ModalScreen[None]):
 
     def compose(self) -> ComposeResult:
         with VerticalScroll(id="help"):
-            yield Markdown(help_markdown(self.sections))
+            yield Markdown(help_markdown(self.sections, self.app.get_key_display))

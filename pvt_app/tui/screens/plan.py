@@ -14,7 +14,9 @@ from pvt_app.planning.job import PlanJob
 from pvt_app.planning.run import PlannerSpec
 from pvt_app.tui.messages import PlansChanged
 from pvt_app.tui.screens.base import PvtScreen
-from pvt_app.tui.widgets.compare_table import CompareTable
+from pvt_app.tui.screens.edit import score_line
+from pvt_app.tui.texts import outcome_line, reached_limit
+from pvt_app.tui.widgets.compare_table import CompareTable, column_title
 from pvt_app.tui.widgets.job_control import JobControl
 from pvt_app.tui.widgets.options_form import OptionsForm
 
@@ -40,7 +42,7 @@ class PlanScreen(PvtScreen):
 
     def compose_body(self) -> ComposeResult:
         with Horizontal():
-            with VerticalScroll(id="planner-pane"):
+            with VerticalScroll(id="planner-pane", can_focus=False):  # Tab goes to its controls
                 yield Label("Planner", classes="pane-title")
                 names = sorted(self.planners)
                 default = "tointrep" if "tointrep" in names else (names[0] if names else Select.BLANK)
@@ -89,10 +91,7 @@ class PlanScreen(PvtScreen):
     def refresh_view(self) -> None:
         self.query_one(CompareTable).show(self.ws.plans, self.ws.selected)
         entry = self.ws.current
-        text = "No plan selected." if entry is None else (
-            f"selected: [b]{entry.label}[/b]   value {entry.score.value_pct:.1f}%   "
-            f"expected {entry.score.expected_value_pct:.1f}%   "
-            + ("feasible" if entry.score.feasible else f"[red]infeasible: {entry.score.violation}[/]"))
+        text = "No plan selected." if entry is None else f"selected: [b]{entry.label}[/b]   {score_line(entry.score)}"
         self.query_one("#selected-summary", Static).update(text)
 
     # -- actions ------------------------------------------------------------------------
@@ -138,7 +137,7 @@ class PlanScreen(PvtScreen):
         table = self.query_one(CompareTable)
         column = table.cycle_sort(column)
         table.show(self.ws.plans, self.ws.selected)
-        self.notify(f"sorted by {column}{' (descending)' if table.sort_reverse else ''}")
+        self.notify(f"sorted by {column_title(column)} {'▼ (descending)' if table.sort_reverse else '▲ (ascending)'}")
 
     def action_select(self) -> None:
         index = self.query_one(CompareTable).plan_index_at_cursor()
@@ -172,10 +171,13 @@ class PlanScreen(PvtScreen):
             severity: SeverityLevel = "error" if outcome.status == "failed" else "warning"
             self.notify(f"{event.label}: {outcome.message}", title=f"Planner {outcome.status}", severity=severity)
             return
-        note = "" if outcome.status == "done" else outcome.message
+        limit = event.job.time_limit_s
+        ended = outcome_line(outcome.status, outcome.message, outcome.seconds, limit)
+        note = outcome.message if outcome.status != "done" else (
+            "stopped at its time limit" if reached_limit(outcome.seconds, limit) else "")
         index = self.ws.add_plan(event.label, outcome.plan, outcome.seconds, note)
         if self.ws.selected is None:
             self.ws.select(index)
         self.post_message(PlansChanged(self.ws.selected))
         self.refresh_view()
-        self.notify(f"{event.label}: {outcome.message}", title=f"Planner {outcome.status}")
+        self.notify(f"{self.ws.plans[index].label}: {ended}", title=f"Planner {outcome.status}")

@@ -50,7 +50,7 @@ class RehearsalScreen(PvtScreen):
         yield Static("", id="rehearsal-title")
         with Horizontal():
             yield DataTable(id="timeline", cursor_type="row", zebra_stripes=True)
-            with VerticalScroll(id="step-pane"):
+            with VerticalScroll(id="step-pane", can_focus=False):
                 yield Static("", id="rehearsal-clock")
                 yield Static("", id="rehearsal-sun")
                 yield Static("", id="rehearsal-rover")

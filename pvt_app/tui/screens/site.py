@@ -41,7 +41,7 @@ class SiteScreen(PvtScreen):
                 yield Input(placeholder="or type a site file path, Enter opens", id="site-path")
             with Vertical(id="site-form-pane"):
                 yield Static("", id="form-title")
-                yield VerticalScroll(id="site-form")
+                yield VerticalScroll(id="site-form", can_focus=False)
                 yield Static("", id="form-status")
 
     def on_mount(self) -> None:

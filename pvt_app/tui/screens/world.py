@@ -6,7 +6,7 @@ import numpy as np
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Horizontal, VerticalScroll
+from textual.containers import Horizontal, ScrollableContainer
 from textual.widgets import DataTable, Static, TabbedContent, TabPane
 
 from pvt_app.optwind.value import absolute_ratings
@@ -24,6 +24,8 @@ def _ranges(values: list[int]) -> str:
 
 
 class WorldScreen(PvtScreen):
+    AUTO_FOCUS = "#lit-scroll"  # arrows scroll the lit table; l u f o pick the tab
+    TAB_FOCUS = {"lit": "#lit-scroll", "sun": "#sun-plot", "faces": "#faces-table", "positions": "#positions-table"}
     BINDINGS = [
         Binding("l", "tab('lit')", "Lit table"),
         Binding("u", "tab('sun')", "Sun"),
@@ -34,7 +36,7 @@ class WorldScreen(PvtScreen):
     def compose_body(self) -> ComposeResult:
         yield Static("", id="world-summary")
         with TabbedContent(initial="lit", id="world-tabs"):
-            with TabPane("Lit table", id="lit"), VerticalScroll():
+            with TabPane("Lit table", id="lit"), ScrollableContainer(id="lit-scroll", can_focus=True):
                 yield LitGrid(id="lit-grid")
             with TabPane("Sun", id="sun"):
                 yield SunPlot(id="sun-plot")
@@ -47,6 +49,9 @@ class WorldScreen(PvtScreen):
 
     def action_tab(self, tab: str) -> None:
         self.query_one(TabbedContent).active = tab
+        target = self.query_one(self.TAB_FOCUS[tab])
+        if target.focusable:
+            target.focus()
 
     def on_mount(self) -> None:
         self.query_one("#faces-table", DataTable).add_columns("face", "size (m)", "normal az", "lit divs", "seen from")

@@ -21,12 +21,17 @@ class CompareTable(DataTable):
         self.sort_reverse = False
 
     def on_mount(self) -> None:
+        self._add_columns()
+
+    def _add_columns(self) -> None:
         for key, label in COLUMNS:
-            self.add_column(label, key=key)
+            arrow = ("▼" if self.sort_reverse else "▲") if key == self.sort_column else ""
+            self.add_column(f"{label} {arrow}" if arrow else label, key=key)
 
     def show(self, plans: list[Any], selected: int | None) -> None:
         keep = self.cursor_row
-        self.clear()
+        self.clear(columns=True)  # the sorted column's header carries the arrow
+        self._add_columns()
         order = list(range(len(plans)))
         column = self.sort_column
         if column:
@@ -56,6 +61,11 @@ class CompareTable(DataTable):
             return None
         key = self.coordinate_to_cell_key(self.cursor_coordinate).row_key
         return int(str(key.value))
+
+
+def column_title(column: str) -> str:
+    """The header a column key is shown under ('label' is shown as 'plan')."""
+    return dict(COLUMNS)[column]
 
 
 def column_default_reverse(column: str) -> bool:

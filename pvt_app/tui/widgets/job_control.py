@@ -12,6 +12,7 @@ from textual.message import Message
 from textual.widgets import ProgressBar, Static
 
 from pvt_app.planning.job import JobOutcome, PlanJob, run_job
+from pvt_app.tui.texts import outcome_line, progress_line
 
 
 class JobControl(Vertical):
@@ -80,7 +81,7 @@ class JobControl(Vertical):
 
     def on_job_control_plan_progressed(self, event: PlanProgressed) -> None:
         if self.running and not self._cancel:
-            self._status(f"running {self.running}: J = {event.value:g}, {event.text}")
+            self._status(progress_line(self.running, event.value, event.text))
 
     def on_job_control_plan_finished(self, event: PlanFinished) -> None:
         # Runs first (on this widget), then the message bubbles to the screen.
@@ -88,7 +89,8 @@ class JobControl(Vertical):
         self._ticker.stop()
         bar = self.query_one(ProgressBar)
         bar.update(total=100, progress=100 if event.outcome.status == "done" else 0)
-        self._status(f"{event.label}: {event.outcome.status} — {event.outcome.message}")
+        o = event.outcome
+        self._status(f"{event.label}: {outcome_line(o.status, o.message, o.seconds, event.job.time_limit_s)}")
 
     def _status(self, text: str) -> None:
         self.query_one("#job-status", Static).update(text)

@@ -18,9 +18,14 @@ from pvt_app.planning.run import convert_option
 def option_bounds(o: Option) -> str:
     if o.choices:
         return "one of " + ", ".join(o.choices)
-    lo = "" if o.minimum is None else f"{o.minimum:g}"
-    hi = "" if o.maximum is None else f"{o.maximum:g}"
-    return f"{o.type.__name__}" + (f" in [{lo}, {hi}]" if lo or hi else "")
+    kind = o.type.__name__
+    if o.minimum is not None and o.maximum is not None:
+        return f"{kind} in [{o.minimum:g}, {o.maximum:g}]"
+    if o.minimum is not None:
+        return f"{kind} ≥ {o.minimum:g}"
+    if o.maximum is not None:
+        return f"{kind} ≤ {o.maximum:g}"
+    return kind
 
 
 class OptionsForm(Vertical):
