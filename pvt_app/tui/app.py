@@ -3,7 +3,7 @@ switches between the screens and saves sessions. Screens do the work of their re
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -19,7 +19,8 @@ from pvt_app.session import Session, read_session_file, save_session, session_fr
 from pvt_app.settings import Settings, load_settings, save_settings
 from pvt_app.site.edit import SiteDraft
 from pvt_app.tui.dialogs import Prompt
-from pvt_app.tui.messages import StepSelected, WorldBuilt, WorldFailed
+from pvt_app.tui.keep import Confirm, autosave_path
+from pvt_app.tui.messages import PlansChanged, StepSelected, WorldBuilt, WorldFailed
 from pvt_app.tui.outputs import ViewerLink, export_plan, slug, write_plan_report
 from pvt_app.tui.screens.base import PvtScreen
 from pvt_app.tui.screens.edit import EditScreen
@@ -86,6 +87,10 @@ class PvtApp(App[None]):
 
     def on_mount(self) -> None:
         self.switch_mode("site")
+        # Offered once the first screen is settled (after the first world when a site is given).
+        self._autosave_offer = True
+        if not self._initial_site or self._session_path:
+            self.call_after_refresh(self._offer_autosave)
         if problem := getattr(self, "_settings_problem", None):
             self.notify(f"settings not read: {problem}", severity="warning")
         if self._run_dir:
@@ -99,12 +104,18 @@ class PvtApp(App[None]):
             self.open_site(str(self._initial_site))
 
     # -- sites and worlds ---------------------------------------------------------------
-    def open_site(self, name_or_path: str) -> None:
-        """Open a site for editing and build its world in a worker."""
+    def open_site(self, name_or_path: str, *, confirmed: bool = False) -> None:
+        """Open a site for editing and build its world in a worker (asking first when that
+        would set unsaved plans of another site aside)."""
         from pvt_app.site.loader import resolve_site
 
         try:
             path = resolve_site(name_or_path)
+            other = self.workspace.site_path is not None and path.resolve() != self.workspace.site_path.resolve()
+            if other and not confirmed and self.workspace.unsaved:
+                self._confirm(f"Open {path.name} and set aside {self.workspace.unsaved} unsaved plan(s)?",
+                              lambda: self.open_site(name_or_path, confirmed=True))
+                return
             self.draft = SiteDraft(path)
         except InputError as exc:
             self.notify(exc.message, title="Site not opened", severity="error")
@@ -141,6 +152,7 @@ class PvtApp(App[None]):
         if self.current_mode == "site" and self._pending_session is None:
             self.switch_mode("world")
         self._pending_session = None
+        self.call_after_refresh(self._offer_autosave)
 
     @on(WorldFailed)
     def _world_failed(self, event: WorldFailed) -> None:
@@ -182,6 +194,7 @@ class PvtApp(App[None]):
         except OSError as exc:
             self.notify(str(exc), title="Session not saved", severity="error")
             return
+        self.workspace.mark_saved()
         self._remember(session=saved)
         self.notify(f"saved the session to {saved}")
 
@@ -189,7 +202,11 @@ class PvtApp(App[None]):
         recent = self.settings.recent_sessions[0] if self.settings.recent_sessions else ""
         self.push_screen(Prompt("Open a session file", recent), lambda p: self.open_session(p) if p else None)
 
-    def open_session(self, path: str) -> None:
+    def open_session(self, path: str, *, confirmed: bool = False) -> None:
+        if self.workspace.unsaved and not confirmed:
+            self._confirm(f"Open {Path(path).name} and replace {self.workspace.unsaved} unsaved plan(s)?",
+                          lambda: self.open_session(path, confirmed=True))
+            return
         try:
             data = read_session_file(path)
         except InputError as exc:
@@ -217,6 +234,45 @@ class PvtApp(App[None]):
         self._remember(session=Path(path))
         self.notify(f"restored {len(session.plans)} plan(s) from {path}")
         self.switch_mode("rehearse" if session.selected is not None else "plan")
+
+    # -- no lost work ---------------------------------------------------------------------
+    def _confirm(self, question: str, then: Callable[[], None]) -> None:
+        detail = "ctrl+s saves the session first." + (
+            f"\nThe plans are autosaved to {autosave_path()}." if autosave_path() else "")
+        self.push_screen(Confirm(question, detail), lambda yes: then() if yes else None)
+
+    async def action_quit(self) -> None:
+        if self.workspace.unsaved:
+            self._confirm(f"Quit with {self.workspace.unsaved} unsaved plan(s)?", self.exit)
+        else:
+            self.exit()
+
+    @on(PlansChanged)
+    def _autosave(self) -> None:
+        path = autosave_path()
+        if path is None or self.workspace.inst is None or not self.workspace.plans:
+            return
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            save_session(path, self.workspace.to_session(), self.workspace.inst)
+        except OSError as exc:
+            self.notify(f"autosave failed: {exc}", severity="warning")
+
+    def _offer_autosave(self) -> None:
+        path = autosave_path()
+        if not getattr(self, "_autosave_offer", False):
+            return
+        self._autosave_offer = False
+        if path is None or self._session_path or not path.is_file():
+            return
+        try:
+            data = read_session_file(path)
+        except InputError:
+            return  # a broken autosave is not worth a question
+        if not data.get("plans"):
+            return
+        question = f"Restore the autosaved session ({len(data['plans'])} plan(s) of {Path(data['site']).name})?"
+        self.push_screen(Confirm(question, str(path)), lambda yes: self.open_session(str(path)) if yes else None)
 
     # -- help, palette, features of other packages ----------------------------------------
     def help_sections(self) -> dict[str, list[Binding]]:

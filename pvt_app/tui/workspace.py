@@ -47,6 +47,22 @@ class Workspace:
         self.run_dir: Path | None = None
         self.captures: dict[tuple[int, int], Path] = {}
         self._timeline: tuple[int | None, Plan, Timeline] | None = None  # (selected, plan, its timeline)
+        self._saved: tuple[tuple[str, Plan], ...] = ()  # the plans as last saved or restored
+
+    # -- unsaved work -------------------------------------------------------------------
+    def _fingerprint(self) -> tuple[tuple[str, Plan], ...]:
+        return tuple((p.label, p.plan) for p in self.plans)
+
+    @property
+    def unsaved(self) -> int:
+        """How many plans would be lost (0 when the plans are as last saved or restored)."""
+        if self._fingerprint() == self._saved:
+            return 0
+        saved = set(self._saved)
+        return sum(1 for f in self._fingerprint() if f not in saved) or len(self.plans)
+
+    def mark_saved(self) -> None:
+        self._saved = self._fingerprint()
 
     # -- the site -----------------------------------------------------------------------
     def set_world(self, loaded: LoadedSite, world: World, inst: Instance) -> int:
@@ -122,3 +138,4 @@ class Workspace:
             self.add_plan(saved.label, saved.plan, saved.seconds, saved.note)
         self.selected, self.step = session.selected, session.rehearsal_step
         self._timeline = None
+        self.mark_saved()

@@ -16,6 +16,7 @@ SIZE = (150, 46)
 @pytest.fixture
 def make(tmp_path, monkeypatch):
     monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+    monkeypatch.setenv("PVT_DATA_DIR", str(tmp_path / "data"))  # the autosave, kept out of $HOME
     from pvt_app.tui import make_app
 
     def build(site="simple-pit", **kwargs):
