@@ -416,7 +416,7 @@ def cmd_tui(args: argparse.Namespace) -> int:
         resolve_site(args.site)  # a wrong name is one line on stderr, before the screen opens
     if args.run and not Path(args.run, "capture.jsonl").is_file():
         raise InputError(args.run, "--run", "expected a simulated-rover run directory with capture.jsonl")
-    make_app(args.site, run_dir=args.run, session=args.session).run()
+    make_app(args.site, run_dir=args.run, session=args.session, plans=tuple(args.plan or ())).run()
     return 0
 
 
@@ -541,6 +541,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("site", nargs="?", help="site file or built-in name (default: pick one in the app)")
     sp.add_argument("--run", help="a simulated-rover run directory (capture.jsonl) for pictures in the rehearsal")
     sp.add_argument("--session", help="a pvt-session/1 file to resume")
+    sp.add_argument("--plan", nargs="+", metavar="FILE", help="plan files (pvt-plan/1) to import for the site")
     sp = add("rehearse", cmd_rehearse, "a plan's day as a timeline: drives, images, what each earned, the sun")
     sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
     sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")

@@ -137,6 +137,7 @@ def simulate(plan_path: str | Path, site_name: str, out: str | Path, *, driver_n
              overwrite: bool = False, host: Any = None, progress: Callable[[str], None] | None = None) -> RunOutcome:
     """Load the site and plan, open the driver and execute the plan into `out`."""
     from pvt_app.optwind.plan import load_plan
+    from pvt_app.optwind.provenance import plan_digest
     from pvt_app.optwind.value import score_plan
     from pvt_app.plugins import default_host
     from pvt_app.site import load_site
@@ -158,7 +159,7 @@ def simulate(plan_path: str | Path, site_name: str, out: str | Path, *, driver_n
     mission = RoverMission(world, inst, plan, score, camera, seed, options, writer.dir)
     planned_stops(mission)  # refuses unreachable legs before anything is written
     meta = {"site": str(Path(loaded.path).resolve()), "plan": str(Path(plan_path).resolve()),
-            "instance_hash": inst.hash, "driver": driver_name, "seed": seed}
+            "instance_hash": inst.hash, "plan_sha256": plan_digest(plan, inst), "driver": driver_name, "seed": seed}
     driver = plugin.open(mission)
     try:
         writer.begin({**meta, **driver.describe()}, camera)

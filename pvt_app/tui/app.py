@@ -52,13 +52,14 @@ class PvtApp(App[None]):
         Binding("v", "viewer", "3D view", show=False),
         Binding("x", "export", "Export plan", show=False),
         Binding("m", "report", "Report", show=False),
+        Binding("i", "import_plans", "Import plan files", show=False),
         Binding("q", "quit", "Quit"),
     ]
 
     def __init__(self, *, site: str | Path | None = None, host: PluginHost | None = None,
                  run_dir: str | Path | None = None, session: str | Path | None = None,
                  planner_mode: str = "process", settings_file: Path | None = None,
-                 cancel_grace_s: float = 3.0) -> None:
+                 cancel_grace_s: float = 3.0, plans: tuple[str | Path, ...] = ()) -> None:
         super().__init__()
         self.cancel_grace_s = cancel_grace_s
         self.viewer = ViewerLink()
@@ -70,6 +71,8 @@ class PvtApp(App[None]):
         self.settings = self._read_settings()
         self._initial_site, self._run_dir, self._session_path = site, run_dir, session
         self._pending_session: tuple[dict, str] | None = None  # type: ignore[type-arg]
+        self._plans_to_import = tuple(plans)
+        self._autosave_offer: tuple[Path, dict] | None = None  # type: ignore[type-arg]
 
     def run(self, *args: Any, **kwargs: Any) -> Any:
         from pvt_app.tui.terminal import probe_image_support
@@ -87,8 +90,9 @@ class PvtApp(App[None]):
 
     def on_mount(self) -> None:
         self.switch_mode("site")
-        # Offered once the first screen is settled (after the first world when a site is given).
-        self._autosave_offer = True
+        # Read now, offered once the first screen is settled (after the first world when a
+        # site is given); until answered, nothing is autosaved over it.
+        self._autosave_offer = self._read_autosave()
         if not self._initial_site or self._session_path:
             self.call_after_refresh(self._offer_autosave)
         if problem := getattr(self, "_settings_problem", None):
@@ -152,6 +156,9 @@ class PvtApp(App[None]):
         if self.current_mode == "site" and self._pending_session is None:
             self.switch_mode("world")
         self._pending_session = None
+        if self._plans_to_import:
+            self.import_plans(self._plans_to_import)
+            self._plans_to_import = ()
         self.call_after_refresh(self._offer_autosave)
 
     @on(WorldFailed)
@@ -235,6 +242,36 @@ class PvtApp(App[None]):
         self.notify(f"restored {len(session.plans)} plan(s) from {path}")
         self.switch_mode("rehearse" if session.selected is not None else "plan")
 
+    # -- plan files -----------------------------------------------------------------------
+    def action_import_plans(self) -> None:
+        if self.workspace.inst is None:
+            self.notify("Open a site first (1).", severity="warning")
+            return
+        self.push_screen(Prompt("Import plan files (pvt-plan/1; several: separate with spaces)"),
+                         lambda text: self.import_plans(tuple(text.split())) if text else None)
+
+    def import_plans(self, paths: tuple[str | Path, ...]) -> None:
+        """Add plan files made by `pvt plan` to the comparison, each checked against this
+        site's instance (a plan for another site is refused, naming the file)."""
+        from pvt_app.optwind.plan import load_plan
+
+        assert self.workspace.inst is not None
+        added = []
+        for path in paths:
+            try:
+                plan = load_plan(path, self.workspace.inst)
+            except InputError as exc:
+                self.notify(exc.message, title="Plan not imported", severity="error", timeout=10)
+                continue
+            index = self.workspace.add_plan(Path(path).stem, plan, note=f"from {Path(path).name}")
+            added.append(self.workspace.plans[index].label)
+        if added:
+            if self.workspace.selected is None:
+                self.workspace.select(len(self.workspace.plans) - len(added))
+            self.post_message(PlansChanged(self.workspace.selected))
+            self._refresh_screen()
+            self.notify("imported " + ", ".join(added))
+
     # -- no lost work ---------------------------------------------------------------------
     def _confirm(self, question: str, then: Callable[[], None]) -> None:
         detail = "ctrl+s saves the session first." + (
@@ -250,7 +287,7 @@ class PvtApp(App[None]):
     @on(PlansChanged)
     def _autosave(self) -> None:
         path = autosave_path()
-        if path is None or self.workspace.inst is None or not self.workspace.plans:
+        if path is None or self.workspace.inst is None or not self.workspace.plans or self._autosave_offer:
             return
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -258,21 +295,30 @@ class PvtApp(App[None]):
         except OSError as exc:
             self.notify(f"autosave failed: {exc}", severity="warning")
 
-    def _offer_autosave(self) -> None:
+    def _read_autosave(self) -> tuple[Path, dict] | None:  # type: ignore[type-arg]
         path = autosave_path()
-        if not getattr(self, "_autosave_offer", False):
-            return
-        self._autosave_offer = False
         if path is None or self._session_path or not path.is_file():
-            return
+            return None
         try:
             data = read_session_file(path)
         except InputError:
-            return  # a broken autosave is not worth a question
-        if not data.get("plans"):
+            return None  # a broken autosave is not worth a question
+        return (path, data) if data.get("plans") else None
+
+    def _offer_autosave(self) -> None:
+        if not self._autosave_offer:
             return
+        path, data = self._autosave_offer
+
+        def answered(yes: bool | None) -> None:
+            self._autosave_offer = None
+            if yes:
+                self.open_session(str(path), confirmed=True)  # replaces what is open, as asked
+            else:
+                self._autosave()
+
         question = f"Restore the autosaved session ({len(data['plans'])} plan(s) of {Path(data['site']).name})?"
-        self.push_screen(Confirm(question, str(path)), lambda yes: self.open_session(str(path)) if yes else None)
+        self.push_screen(Confirm(question, str(path)), answered)
 
     # -- help, palette, features of other packages ----------------------------------------
     def help_sections(self) -> dict[str, list[Binding]]:

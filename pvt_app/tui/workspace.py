@@ -79,6 +79,18 @@ class Workspace:
         self.run_dir = Path(run_dir) if run_dir else None
         self.captures = load_captures(self.run_dir) if self.run_dir else {}
 
+    def run_check(self) -> tuple[str, str]:
+        """Whether the run directory's pictures are of the selected plan (see provenance)."""
+        from pvt_app.optwind.provenance import run_plan_problem
+
+        entry = self.current
+        if self.run_dir is None or entry is None or self.inst is None:
+            return "unknown", ""
+        key = (self.run_dir, entry.plan)
+        if getattr(self, "_run_check", (None, None))[0] != key:
+            self._run_check = (key, run_plan_problem(self.run_dir, entry.plan, self.inst))
+        return self._run_check[1]
+
     # -- plans --------------------------------------------------------------------------
     def score(self, plan: Plan) -> PlanScore:
         assert self.inst is not None

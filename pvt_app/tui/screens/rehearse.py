@@ -127,9 +127,14 @@ class RehearsalScreen(PvtScreen):
         elif self.ws.run_dir is None:
             picture.show(None, "picture: none (give a simulated-rover run: pvt tui SITE --run DIR)")
         else:
+            verdict, why = self.ws.run_check()
+            if verdict == "other":  # pictures of another plan's stop k are not this plan's
+                picture.show(None, f"[b red]picture: none[/] — {why}")
+                return
             path = self.ws.captures.get((e.stop, e.face))  # type: ignore[arg-type]
             caption = f"picture of face {e.face} at stop {e.stop}"
-            picture.show(path, caption if path else f"{caption}: not in {self.ws.run_dir}/capture.jsonl")
+            caption = caption if path else f"{caption}: not in {self.ws.run_dir}/capture.jsonl"
+            picture.show(path, caption + (f"\n[yellow]{why}[/]" if verdict == "unknown" and why else ""))
 
     def _put(self, selector: str, text: str) -> None:
         self.query_one(selector, Static).update(text)
