@@ -554,6 +554,8 @@ def build_parser() -> argparse.ArgumentParser:
     bt.add_argument("--keys", type=int, default=60, help="key presses per mode")
     bt.add_argument("--modes", default="process,thread", help="planner modes to measure side by side")
     bt.add_argument("--json", action="store_true")
+    bt.add_argument("--open", type=int, metavar="N",
+                    help="instead: time opening the site to the World screen, N runs as is and N with the other core busy")
     sp = add("export", cmd_export, "write a plan as json, csv (image events), geojson, kml or pddl")
     sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
     sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")

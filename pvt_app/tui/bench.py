@@ -120,6 +120,12 @@ def bench_tui_text(rows: list[dict[str, Any]], site: str) -> str:
 
 
 def cmd_bench_tui(args: argparse.Namespace) -> int:
+    if getattr(args, "open", None):
+        from pvt_app.tui.bench_open import bench_open, bench_open_text
+
+        result = bench_open(args.site, args.open)
+        print(json.dumps(result, indent=1) if args.json else bench_open_text(result))
+        return 0
     modes = [m.strip() for m in args.modes.split(",") if m.strip()]
     rows = bench_tui(args.site, args.planner, modes, args.keys)
     if args.json:

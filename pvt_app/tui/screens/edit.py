@@ -20,6 +20,7 @@ from pvt_app.tui.messages import PlansChanged
 from pvt_app.tui.screens.base import PvtScreen
 from pvt_app.tui.texts import in_hours, violation_stop
 from pvt_app.tui.widgets.job_control import JobControl
+from pvt_app.tui.widgets.timestrip import TimeStrip
 
 #: Planners known to keep PlanRequest.locked stops; others are offered too, and checked.
 LOCK_AWARE = ("tointrep", "ils")
@@ -52,17 +53,22 @@ class EditScreen(PvtScreen):
         Binding("right_square_bracket", "move(1)", "Down", key_display="]"),
         Binding("l", "lock", "Lock"),
         Binding("c", "complete", "Complete"),
+        Binding("ctrl+z", "undo", "Undo"),
+        Binding("ctrl+y", "redo", "Redo"),
         Binding("escape", "cancel", "Stop the completing planner", show=False),
     ]
 
     def compose_body(self) -> ComposeResult:
         with Vertical():
             yield Static("", id="edit-title")
+            yield TimeStrip(id="time-strip")
             yield DataTable(id="stops", cursor_type="row", zebra_stripes=True)
             yield Static("", id="edit-score")
             yield JobControl(id="edit-job")
 
     def on_mount(self) -> None:
+        self.undo: list[tuple[int, tuple[Stop, ...]]] = []  # (selected plan, its stops before an edit)
+        self.redo: list[tuple[int, tuple[Stop, ...]]] = []
         self.query_one("#stops", DataTable).add_columns(
             "stop", "lock", "div", "pos", "arrive (h)", "start (h)", "leg (m)", "value %", "exp. %",
             "views (face: earned, why)")
@@ -99,11 +105,53 @@ class EditScreen(PvtScreen):
         if entry.plan.stops:
             table.move_cursor(row=max(0, min(keep, len(entry.plan.stops) - 1)))
         self.query_one("#edit-score", Static).update(score_line(entry.score))
+        self._show_strip()
 
-    def _apply(self, stops: tuple[Stop, ...], cursor: int) -> None:
+    def _show_strip(self) -> None:
+        """The strip at the first event of the stop under the cursor."""
+        entry, tl = self.ws.current, self.ws.timeline()
+        strip = self.query_one(TimeStrip)
+        if entry is None or tl is None:
+            strip.show(None, None, None, None, None, 0)
+            return
+        k = self._cursor()
+        step = next((i for i, e in enumerate(tl.events) if e.stop == k), 0)
+        strip.show(self.ws.world, self.ws.inst, entry.plan, entry.score, tl, step)
+
+    @on(DataTable.RowHighlighted, "#stops")
+    def _row_highlighted(self) -> None:
+        self._show_strip()
+
+    def _apply(self, stops: tuple[Stop, ...], cursor: int, *, record: bool = True) -> None:
+        if record:
+            self.undo.append((self._edited_index(), self._stops))
+            self.redo.clear()
         self.ws.edit_current(stops)
         self.post_message(PlansChanged(self.ws.selected))
         self.refresh_view(cursor)
+
+    def _edited_index(self) -> int:
+        """The plan an edit lands on: the selected one when it is already a hand-edited copy,
+        else the copy about to be made (the next index)."""
+        entry = self.ws.current
+        assert entry is not None and self.ws.selected is not None
+        return self.ws.selected if entry.edited else len(self.ws.plans)
+
+    def action_undo(self) -> None:
+        self._undo_redo(self.undo, self.redo, "undo")
+
+    def action_redo(self) -> None:
+        self._undo_redo(self.redo, self.undo, "redo")
+
+    def _undo_redo(self, source: list[tuple[int, tuple[Stop, ...]]],
+                   target: list[tuple[int, tuple[Stop, ...]]], what: str) -> None:
+        if not source or source[-1][0] >= len(self.ws.plans):
+            self.notify(f"Nothing to {what}.")
+            return
+        index, stops = source.pop()
+        self.ws.select(index)
+        target.append((index, self._stops))
+        self._apply(stops, min(self._cursor(), max(0, len(stops) - 1)), record=False)
 
     def _need_plan(self) -> bool:
         if self.ws.current is None or self.ws.inst is None:

@@ -15,6 +15,7 @@ from pvt_app.tui.dialogs import Prompt
 from pvt_app.tui.messages import StepSelected
 from pvt_app.tui.screens.base import PvtScreen
 from pvt_app.tui.widgets.picture import Picture
+from pvt_app.tui.widgets.timestrip import TimeStrip
 
 SPEEDS = (0.5, 1.0, 2.0, 5.0, 10.0)  # events per second
 
@@ -38,16 +39,22 @@ class RehearsalScreen(PvtScreen):
     BINDINGS = [
         Binding("right,n", "step(1)", "Next", key_display="→/n"),
         Binding("left,b", "step(-1)", "Back", key_display="←/b"),
-        Binding("home", "first", "First"),
-        Binding("end", "last", "Last"),
+        # Priority: the timeline table's own home/end would only scroll, not move the step.
+        Binding("home", "first", "First", priority=True),
+        Binding("end", "last", "Last", priority=True),
         Binding("g", "goto", "Go to time"),
         Binding("space", "play", "Play/pause"),
         Binding("plus,equals_sign", "speed(1)", "Faster", key_display="+"),
         Binding("minus", "speed(-1)", "Slower"),
+        Binding("right_square_bracket", "division(1)", "Next division", key_display="]", show=False),
+        Binding("left_square_bracket", "division(-1)", "Previous division", key_display="[", show=False),
+        Binding("z", "zoom(1)", "Zoom in (time strip)", show=False),
+        Binding("Z", "zoom(-1)", "Zoom out (time strip)", key_display="Z", show=False),
     ]
 
     def compose_body(self) -> ComposeResult:
         yield Static("", id="rehearsal-title")
+        yield TimeStrip(id="time-strip")
         with Horizontal():
             yield DataTable(id="timeline", cursor_type="row", zebra_stripes=True)
             with VerticalScroll(id="step-pane", can_focus=False):
@@ -108,6 +115,8 @@ class RehearsalScreen(PvtScreen):
         self._put("#rehearsal-views", self._stop_views(tl, e))
         self._put("#rehearsal-value", value_text(e))
         self._show_picture(e)
+        entry = self.ws.current
+        self.query_one(TimeStrip).show(world, inst, entry.plan if entry else None, entry.score if entry else None, tl, k)
 
     def _stop_views(self, tl: Timeline, e: RehearsalEvent) -> str:
         if e.stop is None:
@@ -187,6 +196,25 @@ class RehearsalScreen(PvtScreen):
                 self.player = None
             return
         self.action_step(1)
+
+    def action_division(self, by: int) -> None:
+        """To the first event of the next (or previous) division of the day."""
+        tl, inst = self.timeline, self.ws.inst
+        if tl is None or inst is None or inst.spec.divisions is None:
+            return
+        length = inst.spec.divisions.length_s
+        here = int(tl.events[self.ws.step].t_start_s // length)
+        firsts: dict[int, int] = {}
+        for i, e in enumerate(tl.events):
+            firsts.setdefault(int(e.t_start_s // length), i)
+        later = [d for d in firsts if (d > here if by > 0 else d < here)]
+        if later:
+            self._go(firsts[min(later) if by > 0 else max(later)])
+
+    def action_zoom(self, by: int) -> None:
+        zoom = self.query_one(TimeStrip).zoom_by(by)
+        self.show_step(self.ws.step)
+        self.notify(f"time strip ×{zoom}")
 
     def action_speed(self, by: int) -> None:
         self.speed_index = max(0, min(len(SPEEDS) - 1, self.speed_index + by))
