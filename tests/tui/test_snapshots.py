@@ -49,3 +49,28 @@ def _setup(mode: str, then: tuple[str, ...] = ()):
 ])
 def test_screen(snap_compare, make, mode, keys):
     assert snap_compare(make("simple-pit"), terminal_size=SIZE, run_before=_setup(mode, keys))
+
+
+def _rehearse_greedy(steps: int):
+    async def run_before(pilot) -> None:
+        app = pilot.app
+        await world_ready(pilot)
+        ws = app.workspace
+        ws.add_plan("greedy", run_planner("greedy", ws.inst).plan, seconds=0.5)
+        ws.select(0)
+        await pilot.press("5")
+        await wait_for(pilot, lambda: app.current_mode == "rehearse")
+        app.screen.refresh_view()
+        app.screen._go(steps)
+        await wait_for(pilot, lambda: app.workspace.step == steps)
+        app.clear_notifications()
+        await pilot.pause()
+
+    return run_before
+
+
+@pytest.mark.parametrize("site", ["simple-pit", "pit-24"])
+def test_time_strip_and_map(snap_compare, make, site):
+    """The rehearsal of greedy's plan at its fourth step: the time strip above, the map in
+    the step pane (rays to the face imaged, the rover, the route, the stop labels)."""
+    assert snap_compare(make(site), terminal_size=SIZE, run_before=_rehearse_greedy(3))

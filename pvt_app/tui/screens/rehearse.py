@@ -16,6 +16,7 @@ from pvt_app.tui.messages import StepSelected
 from pvt_app.tui.screens.base import PvtScreen
 from pvt_app.tui.widgets.picture import Picture
 from pvt_app.tui.widgets.timestrip import TimeStrip
+from pvt_app.tui.widgets.topmap import TopMap
 
 SPEEDS = (0.5, 1.0, 2.0, 5.0, 10.0)  # events per second
 
@@ -40,8 +41,8 @@ class RehearsalScreen(PvtScreen):
         Binding("right,n", "step(1)", "Next", key_display="→/n"),
         Binding("left,b", "step(-1)", "Back", key_display="←/b"),
         # Priority: the timeline table's own home/end would only scroll, not move the step.
-        Binding("home", "first", "First", priority=True),
-        Binding("end", "last", "Last", priority=True),
+        Binding("home", "first", "First", priority=True, show=False),
+        Binding("end", "last", "Last", priority=True, show=False),
         Binding("g", "goto", "Go to time"),
         Binding("space", "play", "Play/pause"),
         Binding("plus,equals_sign", "speed(1)", "Faster", key_display="+"),
@@ -59,6 +60,7 @@ class RehearsalScreen(PvtScreen):
             yield DataTable(id="timeline", cursor_type="row", zebra_stripes=True)
             with VerticalScroll(id="step-pane", can_focus=False):
                 yield Static("", id="rehearsal-clock")
+                yield TopMap(id="top-map")
                 yield Static("", id="rehearsal-sun")
                 yield Static("", id="rehearsal-rover")
                 yield Static("", id="rehearsal-event")
@@ -117,6 +119,7 @@ class RehearsalScreen(PvtScreen):
         self._show_picture(e)
         entry = self.ws.current
         self.query_one(TimeStrip).show(world, inst, entry.plan if entry else None, entry.score if entry else None, tl, k)
+        self.query_one(TopMap).show(world, inst, entry.score if entry else None, tl, k)
 
     def _stop_views(self, tl: Timeline, e: RehearsalEvent) -> str:
         if e.stop is None:
