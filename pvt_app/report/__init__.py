@@ -1,7 +1,7 @@
 """A plan report: Markdown with PNG figures, and the same numbers as JSON.
 
 `write_report(world, instance, plan, out_dir)` writes `report.md`, `report.json`,
-`lit.png`, `path.png` and `value.png` into `out_dir` (atomically, one file at a time) and
+`lit.png`, `path.png`, `value.png` and `timestrip.png` into `out_dir` (atomically, one file at a time) and
 returns the Markdown's path. Every number comes from `score_plan`.
 """
 
@@ -15,18 +15,20 @@ from pvt_app.optwind.plan import Plan, plan_to_dict
 from pvt_app.optwind.value import PlanScore, score_plan
 from pvt_app.world.build import World
 
-FIGURES = ("lit.png", "path.png", "value.png")
+FIGURES = ("lit.png", "path.png", "value.png", "timestrip.png")
 
 
 def write_report(world: World, instance: Instance, plan: Plan, out_dir: str | Path) -> Path:
     """Score `plan` and write the report into `out_dir`; return the path of report.md."""
     from pvt_app.report.figures import lit_table_png, path_png, value_curve_png
+    from pvt_app.report.timestrip import timestrip_png
 
     out = Path(out_dir)
     score = score_plan(instance, plan)
     write_bytes_atomic(out / "lit.png", lit_table_png(world, instance, score))
     write_bytes_atomic(out / "path.png", path_png(world, instance, score))
     write_bytes_atomic(out / "value.png", value_curve_png(world, score))
+    write_bytes_atomic(out / "timestrip.png", timestrip_png(world, instance, plan, score))
     write_json_atomic(out / "report.json", {"site": world.site.name, "plan": plan_to_dict(plan, instance),
                                             "score": score.to_json(instance, plan)})
     return write_text_atomic(out / "report.md", report_markdown(world, instance, plan, score))
@@ -73,6 +75,8 @@ def report_markdown(world: World, inst: Instance, plan: Plan, score: PlanScore) 
         "![The route from above](path.png)",
         "",
         "![Value over mission time](value.png)",
+        "",
+        "![The day as a time strip: divisions, windows, drives, waits, images, sun, distance](timestrip.png)",
         "",
     ]
     return "\n".join(lines)

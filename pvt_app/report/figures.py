@@ -58,7 +58,9 @@ def _integer_ticks(axis, n: int) -> None:  # type: ignore[no-untyped-def]
 
 def path_png(world: World, inst: Instance, score: PlanScore) -> bytes:
     """The route seen from above (north up, metres) over the feature's footprint, its faces
-    and the rover positions; stops numbered in order."""
+    and the rover positions (numbered as in the tables and the 3D view); each stop labelled
+    "stop k · pos p · t h", stops at one position in one label, set outward from the feature
+    so labels do not print over each other or the pit."""
     fig = _figure(6.5, 6.0)
     ax = fig.add_subplot()
     outline = world.model.footprint if world.model.footprint is not None else world.model.sight_rim
@@ -68,7 +70,9 @@ def path_png(world: World, inst: Instance, score: PlanScore) -> bytes:
     centres = world.faces.center
     ax.scatter(centres[:, 0], centres[:, 1], s=8, c="#6b4f3a", marker="s", label="face centres")
     pos = world.positions
-    ax.scatter(pos[:, 0], pos[:, 1], s=14, c="#999999", label="rover positions")
+    ax.scatter(pos[:, 0], pos[:, 1], s=14, c="#999999", label="rover positions (numbered)")
+    for p, (x, y) in enumerate(pos[:, :2]):
+        ax.annotate(str(p), (x, y), textcoords="offset points", xytext=(-3, -9), fontsize=6, color="#666666")
     start = inst.spec.positions.start
     order = [start] + [s.position for s in score.stops]
     if inst.spec.positions.end is not None:
@@ -76,15 +80,37 @@ def path_png(world: World, inst: Instance, score: PlanScore) -> bytes:
     route = route_points(world, order)
     ax.plot(route[:, 0], route[:, 1], "-", color="#ff8c1a", lw=2, label="route")
     ax.scatter(pos[start, 0], pos[start, 1], s=60, c="#33bb44", zorder=3, label=f"start (position {start})")
-    for i, stop in enumerate(score.stops):
-        x, y = pos[stop.position, :2]
-        ax.annotate(str(i), (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
+    _stop_labels(ax, pos, score, centres.mean(axis=0)[:2])
+    _north_arrow(ax)
     ax.set_aspect("equal")
     ax.set_xlabel("east (m)")
     ax.set_ylabel("north (m)")
     ax.set_title(f"route, {score.path_length_m:.0f} m")
     ax.legend(loc="best", fontsize=7)
     return _png(fig)
+
+
+def stop_label_lines(score: PlanScore) -> dict[int, str]:
+    """position → its stops' labels, one line per stop: 'stop k · pos p · t h' (arrival)."""
+    lines: dict[int, list[str]] = {}
+    for k, s in enumerate(score.stops):
+        lines.setdefault(s.position, []).append(f"stop {k} · pos {s.position} · {s.arrival_s / 3600:.1f} h")
+    return {p: "\n".join(v) for p, v in lines.items()}
+
+
+def _stop_labels(ax, pos: np.ndarray, score: PlanScore, centre: np.ndarray) -> None:  # type: ignore[no-untyped-def]
+    for p, text in stop_label_lines(score).items():
+        out = pos[p, :2] - centre
+        out = out / (np.linalg.norm(out) or 1.0)
+        ax.annotate(text, pos[p, :2], textcoords="offset points", xytext=tuple(out * 28), fontsize=6.5,
+                    ha="left" if out[0] >= 0 else "right", va="bottom" if out[1] >= 0 else "top",
+                    color="#8a4b00", bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "#ff8c1a", "lw": 0.6},
+                    arrowprops={"arrowstyle": "-", "color": "#ff8c1a", "lw": 0.6})
+
+
+def _north_arrow(ax) -> None:  # type: ignore[no-untyped-def]
+    ax.annotate("N", xy=(0.95, 0.97), xytext=(0.95, 0.86), xycoords="axes fraction", ha="center", va="center",
+                fontsize=9, fontweight="bold", arrowprops={"arrowstyle": "-|>", "color": "black"})
 
 
 def value_curve(score: PlanScore) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

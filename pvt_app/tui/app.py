@@ -358,6 +358,12 @@ class PvtApp(App[None]):
         else:
             self.call_from_thread(self.notify, f"3D view at {url} (open it in a browser)", title="3D viewer",
                                   timeout=15)
+            self.call_from_thread(self._show_viewer_url, url)
+
+    def _show_viewer_url(self, url: str) -> None:
+        """The viewer's address stays in the header while it runs (the notice goes away)."""
+        base = self.sub_title.split("   3D view ")[0]
+        self.sub_title = f"{base}   3D view {url}"
 
     @on(StepSelected)
     def _step_selected(self, event: StepSelected) -> None:

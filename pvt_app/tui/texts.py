@@ -6,21 +6,11 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable
 
-_SECONDS = re.compile(r"(\d+(?:\.\d+)?(?:e[+-]?\d+)?) s\b")
-_STOP = re.compile(r"^stop (\d+):")
+from pvt_app.optwind.wording import in_hours, violation_stop
+
+__all__ = ["in_hours", "outcome_line", "progress_line", "reached_limit", "unique_label", "violation_stop"]
+
 _LEADING_J = re.compile(r"^\s*J\s*=?\s*([-+0-9.eE]+)\s*,?\s*")
-
-
-def in_hours(text: str) -> str:
-    """'arrives at 437708.5 s, after … 300600 s' → '… 121.59 h, after … 83.50 h' (the
-    scorer words rules in seconds; the tables show hours)."""
-    return _SECONDS.sub(lambda m: f"{float(m.group(1)) / 3600:.2f} h", text)
-
-
-def violation_stop(violation: str | None) -> int | None:
-    """The stop a broken rule names ('stop 3: …'), or None (e.g. the return leg)."""
-    match = _STOP.match(violation or "")
-    return int(match.group(1)) if match else None
 
 
 def progress_line(label: str, value: float, text: str) -> str:

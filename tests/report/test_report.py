@@ -80,3 +80,18 @@ def test_cli_report(simple_pit_planned, tmp_path, capsys):
     assert (tmp_path / "r" / "report.md").exists() and "wrote" in capsys.readouterr().out
     assert main(["report", str(tmp_path / "missing.json"), "-o", str(tmp_path / "r2")]) == 2
     assert "missing.json: file not found" in capsys.readouterr().err
+
+
+def test_path_labels_name_stops_and_positions_once_per_position(simple_pit_planned):
+    from pvt_app.optwind.value import score_plan
+    from pvt_app.report.figures import stop_label_lines
+
+    world, inst, plan, score = simple_pit_planned
+    from dataclasses import replace
+
+    twice = score_plan(inst, replace(plan, stops=plan.stops + plan.stops[:1]))
+    labels = stop_label_lines(twice)
+    assert set(labels) == {s.position for s in twice.stops}  # one label per position: no overprinting
+    first = twice.stops[0]
+    assert f"stop 0 · pos {first.position} · {first.arrival_s / 3600:.1f} h" in labels[first.position]
+    assert labels[first.position].count("\n") == 1  # stop 0 and the repeated last stop share it

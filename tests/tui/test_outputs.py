@@ -42,5 +42,6 @@ async def test_the_3d_view_opens_on_loopback(make):
         await wait_for(pilot, lambda: any("3D view at http://127.0.0.1:" in str(n.message) for n in app._notifications)
                        or any(n.title == "3D viewer" for n in app._notifications), timeout=60, what="the viewer")
         assert app.viewer.viewer is not None and app.viewer.viewer.running
+        await wait_for(pilot, lambda: f"3D view {app.viewer.viewer.url}" in app.sub_title, what="the URL in the header")
         viewer = app.viewer.viewer
     assert not viewer.running  # closed with the app
