@@ -151,6 +151,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
         result = run_planner(spec, inst, start=args.start, seed=args.seed, time_limit_s=args.time_limit,
                              locked=locked, cancelled=lambda: ctrl_c.hit)
     plan_doc = plan_to_dict(result.plan, result.instance)
+    if not args.instance.endswith(".json"):  # made from a site: record which, and the start
+        from pvt_app.optwind.provenance import made_for
+
+        plan_doc["made_for"] = made_for(args.instance, result.start)
     data = {"planner": result.label, "start": result.start, "seconds": result.seconds, "plan": plan_doc,
             "score": result.score.to_json(result.instance, result.plan)}
     if args.output:
@@ -269,10 +273,12 @@ def cmd_export_pddl(args: argparse.Namespace) -> int:
 
 def _site_world(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     """The site's world and instance, started where `--start` says (as `pvt plan --start`)."""
+    from pvt_app.optwind.provenance import site_for_plan, start_for_plan
     from pvt_app.planning.run import with_start
 
-    world, inst = _load_world(args.site)
-    return world, with_start(inst, args.start)
+    plan = getattr(args, "plan", None)
+    world, inst = _load_world(site_for_plan(plan, args.site, DEFAULT_SITE))
+    return world, with_start(inst, start_for_plan(plan, args.start))
 
 
 def cmd_export(args: argparse.Namespace) -> int:
@@ -391,7 +397,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         value = getattr(args, name)
         if value is not None:
             options[name] = value
-    outcome = simulate(args.plan, args.site, args.output, driver_name=args.driver, seed=args.seed,
+    from pvt_app.optwind.provenance import site_for_plan
+
+    outcome = simulate(args.plan, site_for_plan(args.plan, args.site, DEFAULT_SITE), args.output, driver_name=args.driver, seed=args.seed,
                        pixels=parse_pixels(args.pixels), options=options, overwrite=args.overwrite,
                        progress=None if args.quiet else (lambda line: print(line, file=sys.stderr)))
     faults = "".join(f"\n  fault: {f['kind']} at stop {f['stop']}: {f['message']}" for f in outcome.faults)
@@ -412,6 +420,10 @@ def cmd_tui(args: argparse.Namespace) -> int:
         raise InputError(None, "pvt tui", f"the terminal app needs textual ({exc}); pip install textual") from None
     from pvt_app.site.loader import resolve_site
 
+    if not args.site and args.plan:  # the site the first plan was made for
+        from pvt_app.optwind.provenance import site_for_plan
+
+        args.site = site_for_plan(args.plan[0], None, DEFAULT_SITE)
     if args.site:
         resolve_site(args.site)  # a wrong name is one line on stderr, before the screen opens
     if args.run and not Path(args.run, "capture.jsonl").is_file():
@@ -427,6 +439,11 @@ def cmd_rehearse(args: argparse.Namespace) -> int:
 
     world, inst = _site_world(args)
     plan = load_plan(args.plan, inst)
+    if args.run:
+        from pvt_app.optwind.provenance import check_run_for_plan
+
+        if doubt := check_run_for_plan(args.run, plan, inst):
+            print(f"warning: {doubt}", file=sys.stderr)
     tl = build_timeline(world, inst, plan, score_plan(inst, plan))
     print("step  time (h)  utc                  sun az  sun el  event                                      value %")
     for k, e in enumerate(tl.events):
@@ -544,7 +561,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--plan", nargs="+", metavar="FILE", help="plan files (pvt-plan/1) to import for the site")
     sp = add("rehearse", cmd_rehearse, "a plan's day as a timeline: drives, images, what each earned, the sun")
     sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
-    sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("--site", help=f"the plan's site, file or built-in name (default: the one the plan records, else {DEFAULT_SITE})")
+    sp.add_argument("--run", help="a rover run directory: refused if it executed another plan")
     sp.add_argument("--start", type=int, help="the start position the plan was made from (as pvt plan --start)")
     bt = bsub.add_parser("tui", help="key-to-update latency of the terminal app while a planner runs")
     bt.set_defaults(func=cmd_bench_tui)
@@ -558,7 +576,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="instead: time opening the site to the World screen, N runs as is and N with the other core busy")
     sp = add("export", cmd_export, "write a plan as json, csv (image events), geojson, kml or pddl")
     sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
-    sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("--site", help=f"the plan's site, file or built-in name (default: the one the plan records, else {DEFAULT_SITE})")
     sp.add_argument("--format", choices=("json", "csv", "geojson", "kml", "pddl"),
                     help="default: from the output's suffix; pddl writes domain.pddl and problem.pddl into -o DIR")
     sp.add_argument("-o", "--output", required=True, metavar="FILE")
@@ -566,13 +584,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     sp = add("report", cmd_report, "write a Markdown report of a plan, with PNG figures")
     sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
-    sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("--site", help=f"the plan's site, file or built-in name (default: the one the plan records, else {DEFAULT_SITE})")
     sp.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for report.md and its figures")
     sp.add_argument("--start", type=int, help="the start position the plan was made from (as pvt plan --start)")
 
     sp = add("view", cmd_view, "show the site (and a plan) in the 3D viewer in a web browser")
     sp.add_argument("plan", nargs="?", help="plan JSON (pvt-plan/1) whose route to draw")
-    sp.add_argument("--site", default=DEFAULT_SITE, help=f"site file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("--site", help=f"the plan's site, file or built-in name (default: the one the plan records, else {DEFAULT_SITE})")
     sp.add_argument("--mode", default="lit", help="face colours: lit, views or value (default lit)")
     sp.add_argument("--division", type=int, default=0, help="division for lit/views colours (default 0)")
     sp.add_argument("--step", type=int, help="show the rover at this stop of the plan (0-based)")
@@ -613,7 +631,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     sp = add("simulate", cmd_simulate, "execute a plan with a rover driver (default: the simulated rover)")
     sp.add_argument("plan", help="plan JSON (pvt-plan/1) made for the site's instance")
-    sp.add_argument("--site", default=DEFAULT_SITE, help=f"site file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("--site", help=f"the plan's site, file or built-in name (default: the one the plan records, else {DEFAULT_SITE})")
     sp.add_argument("-o", "--output", required=True, help="run folder to write (empty or new)")
     sp.add_argument("--seed", type=int, default=0, help="truth terrain and sensor noise seed")
     sp.add_argument("--pixels", help="WIDTHxHEIGHT instead of the site camera's (same fields of view)")

@@ -60,6 +60,7 @@ class _PlanFile(BaseModel):
     planner: str | None = None
     stops: list[_StopSpec]
     meta: dict[str, Any] = {}
+    made_for: dict[str, Any] | None = None  # the site and start (optwind/provenance.py); older files lack it
 
 
 def plan_from_dict(data: Any, instance: Instance, source: str = "<memory>") -> Plan:

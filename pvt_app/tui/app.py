@@ -254,11 +254,13 @@ class PvtApp(App[None]):
         """Add plan files made by `pvt plan` to the comparison, each checked against this
         site's instance (a plan for another site is refused, naming the file)."""
         from pvt_app.optwind.plan import load_plan
+        from pvt_app.optwind.provenance import site_for_plan
 
         assert self.workspace.inst is not None
         added = []
         for path in paths:
             try:
+                site_for_plan(path, str(self.workspace.site_path), "")  # refuses a plan made for another site
                 plan = load_plan(path, self.workspace.inst)
             except InputError as exc:
                 self.notify(exc.message, title="Plan not imported", severity="error", timeout=10)
