@@ -5,7 +5,9 @@ transform scales metres to display units (`metres_per_unit`: meshcat's grid cell
 many metres). The server runs in a child process bound to 127.0.0.1 (see `server.py`).
 
 Scene paths: `/pvt/terrain` (coarse model mesh), `/pvt/faces` (the view targets, coloured),
-`/pvt/positions`, `/pvt/path`, `/pvt/step/{rover,camera,rays,sun}`.
+`/pvt/positions`, `/pvt/path`, `/pvt/step/{rover,camera,rays,sun}`, and
+`/pvt/labels/{positions,faces}` (position numbers as in the tables; face numbers, hidden
+until ticked in the viewer's scene tree) and `/pvt/north` (an arrow and N).
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from pvt_app.viewer.shapes import (
     metres_per_unit,
     rotation_y_to,
     scene_radius,
+    text_segments,
     transform,
     yaw_towards,
 )
@@ -310,7 +313,36 @@ class SceneViewer:
                              g.MeshLambertMaterial(color=0x9A8F84, opacity=0.55))
         self.show_faces("lit", 0)
         self.show_positions()
+        self.show_labels()
         self.look_from(azimuth_deg=150.0, elevation_deg=40.0)
+
+    def show_labels(self) -> None:
+        """Number the positions (as the tables and the app's map do) and the faces, and draw
+        north: strokes lying flat, readable from above, north up."""
+        g, _ = self._meshcat()
+        h = 0.035 * self.radius_m
+        lift = np.array([0.0, 0.0, 0.02 * self.radius_m])
+        pos = [text_segments(str(p), xyz + lift + [0.6 * h, -1.4 * h, 0.0], h) for p, xyz in enumerate(self.world.positions)]
+        self._set_object("labels/positions", g.LineSegments(_points(np.concatenate(pos)),
+                                                             g.LineBasicMaterial(color=0xFFFFFF)))
+        faces = self.world.faces
+        out = faces.center + 0.04 * self.radius_m * faces.normal + lift
+        segs = [text_segments(f"f{p}", xyz, 0.7 * h) for p, xyz in enumerate(out)]
+        self._set_object("labels/faces", g.LineSegments(_points(np.concatenate(segs)),
+                                                         g.LineBasicMaterial(color=0xFFE08A)))
+        self._send("set_property", f"{ROOT}/labels/faces", {"property": "visible", "value": False})
+        self._draw_north(h)
+
+    def _draw_north(self, h: float) -> None:
+        g, _ = self._meshcat()
+        r = self.radius_m
+        base = np.array([0.85 * r, 0.85 * r, 0.0])
+        shaft = np.array([base, base + [0.0, 3 * h, 0.0]])
+        head = np.array([[base + [0.0, 3 * h, 0.0], base + [-0.6 * h, 2.2 * h, 0.0]],
+                         [base + [0.0, 3 * h, 0.0], base + [0.6 * h, 2.2 * h, 0.0]]])
+        letter = text_segments("N", base + [-0.3 * h, 3.4 * h, 0.0], 1.2 * h)
+        segs = np.concatenate([shaft[None], head, letter])
+        self._set_object("north", g.LineSegments(_points(segs), g.LineBasicMaterial(color=0xFF4040, linewidth=2)))
 
     def look_from(self, azimuth_deg: float, elevation_deg: float, distance_m: float | None = None) -> None:
         """Put the browser's camera at `azimuth_deg` (clockwise from north) and elevation,
@@ -403,6 +435,13 @@ class SceneViewer:
         reply = self._server.request([command["type"].encode(), command["path"].encode(), umsgpack.packb(command)])
         if reply != b"ok":
             raise ViewerError(f"the meshcat server refused {command['type']} {command['path']}: {reply!r}")
+
+
+def _points(segments: np.ndarray) -> Any:
+    """meshcat points [3, 2S] from segments [S, 2, 3]."""
+    import meshcat.geometry as g
+
+    return g.PointsGeometry(segments.reshape(-1, 3).T.astype(np.float32))
 
 
 def _column_major(m: np.ndarray) -> list[float]:

@@ -68,3 +68,29 @@ def yaw_towards(origin: np.ndarray, target: np.ndarray) -> np.ndarray:
     yaw = math.atan2(d[1], d[0]) if np.linalg.norm(d) > 1e-9 else 0.0
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+# Labels drawn as line strokes lying on the ground, north up (meshcat has no text): seven
+# segments for digits, plus N (north) and f (face). Unit cell: 0.6 wide, 1 high.
+_W = 0.6
+_SEG = {"a": ((0, 1), (_W, 1)), "b": ((_W, 1), (_W, 0.5)), "c": ((_W, 0.5), (_W, 0)), "d": ((0, 0), (_W, 0)),
+        "e": ((0, 0), (0, 0.5)), "f": ((0, 0.5), (0, 1)), "g": ((0, 0.5), (_W, 0.5))}
+_DIGITS = ("abcdef", "bc", "abged", "abgcd", "fgbc", "afgcd", "afgedc", "abc", "abcdefg", "abfgcd")
+_GLYPHS: dict[str, tuple[tuple[tuple[float, float], tuple[float, float]], ...]] = {
+    **{str(i): tuple(_SEG[s] for s in segs) for i, segs in enumerate(_DIGITS)},
+    "N": (((0, 0), (0, 1)), ((0, 1), (_W, 0)), ((_W, 0), (_W, 1))),
+    "f": (((0.1, 0), (0.1, 0.9)), ((0.1, 0.9), (_W, 1)), ((0, 0.5), (0.45, 0.5))),
+}
+
+
+def text_segments(text: str, origin: np.ndarray, height_m: float) -> np.ndarray:
+    """Segments [S, 2, 3] writing `text` (digits, N, f) on the plane z = origin[2], reading
+    west to east with north up, its lower left corner at `origin`."""
+    out = []
+    for i, ch in enumerate(text):
+        for (x0, y0), (x1, y1) in _GLYPHS[ch]:
+            dx = i * 0.9
+            out.append([[dx + x0, y0, 0.0], [dx + x1, y1, 0.0]])
+    if not out:
+        return np.zeros((0, 2, 3))
+    return np.asarray(out, float) * height_m + np.asarray(origin, float)

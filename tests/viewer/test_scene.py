@@ -244,3 +244,31 @@ def test_cli_view_writes_a_standalone_scene(simple_pit_planned, tmp_path, capsys
     capsys.readouterr()
     assert main(argv[:4] + ["--step", "99", "--html", str(html)]) == 2
     assert "--step: expected a stop index" in capsys.readouterr().err
+
+
+def test_positions_and_faces_are_numbered_and_north_is_drawn(viewer, simple_pit_planned):
+    from pvt_app.viewer.shapes import text_segments
+
+    world = simple_pit_planned[0]
+    scene = objects(viewer)
+    strokes = geometry(scene["/pvt/labels/positions"])["position"].reshape(-1, 2, 3)
+    expected = sum(len(text_segments(str(p), np.zeros(3), 1.0)) for p in range(len(world.positions)))
+    assert len(strokes) == expected  # every position's number, stroke by stroke
+    first = len(text_segments("0", np.zeros(3), 1.0))
+    near = np.linalg.norm(strokes[:first, :, :2].mean(axis=(0, 1)) - world.positions[0, :2])
+    assert near < 0.1 * viewer.radius_m  # "0" is written beside position 0
+    faces = geometry(scene["/pvt/labels/faces"])["position"].reshape(-1, 2, 3)
+    assert len(faces) == sum(len(text_segments(f"f{p}", np.zeros(3), 1.0)) for p in range(len(world.faces)))
+    hidden = [c for c in viewer.scene_commands() if c["type"] == "set_property" and c["path"] == "/pvt/labels/faces"]
+    assert hidden and hidden[-1]["value"] is False  # ticked on in the scene tree when wanted
+    north = geometry(scene["/pvt/north"])["position"].reshape(-1, 2, 3)
+    shaft = north[0]
+    assert shaft[1, 1] > shaft[0, 1] and np.isclose(shaft[1, 0], shaft[0, 0])  # points north (+y)
+
+
+def test_digits_have_seven_segment_strokes():
+    from pvt_app.viewer.shapes import text_segments
+
+    assert len(text_segments("8", np.zeros(3), 1.0)) == 7 and len(text_segments("1", np.zeros(3), 1.0)) == 2
+    two = text_segments("11", np.array([10.0, 20.0, 1.0]), 2.0)
+    assert np.all(two[:, :, 2] == 1.0) and two[2:, :, 0].min() > two[:2, :, 0].max()  # second digit to the east
