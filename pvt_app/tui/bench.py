@@ -120,6 +120,9 @@ def bench_tui_text(rows: list[dict[str, Any]], site: str) -> str:
 
 
 def cmd_bench_tui(args: argparse.Namespace) -> int:
+    import os
+
+    os.environ.setdefault("PVT_NO_AUTOSAVE", "1")  # a measurement must not touch the user's autosave
     if getattr(args, "open", None):
         from pvt_app.tui.bench_open import bench_open, bench_open_text
 

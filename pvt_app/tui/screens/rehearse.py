@@ -59,14 +59,15 @@ class RehearsalScreen(PvtScreen):
         with Horizontal():
             yield DataTable(id="timeline", cursor_type="row", zebra_stripes=True)
             with VerticalScroll(id="step-pane", can_focus=False):
+                # What the step did, and its picture, first; the map and the details below.
                 yield Static("", id="rehearsal-clock")
+                yield Static("", id="rehearsal-event")
+                yield Static("", id="rehearsal-value")
+                yield Picture(id="rehearsal-picture")
                 yield TopMap(id="top-map")
                 yield Static("", id="rehearsal-sun")
                 yield Static("", id="rehearsal-rover")
-                yield Static("", id="rehearsal-event")
                 yield Static("", id="rehearsal-views")
-                yield Static("", id="rehearsal-value")
-                yield Picture(id="rehearsal-picture")
 
     def on_mount(self) -> None:
         self.speed_index = 1
