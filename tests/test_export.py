@@ -13,7 +13,7 @@ import pytest
 
 from pvt_app.cli import main
 from pvt_app.errors import InputError
-from pvt_app.export import BODY_RADIUS_M, format_for, geodetic_to_enu, write_plan
+from pvt_app.export.formats import BODY_RADIUS_M, format_for, geodetic_to_enu, write_plan
 from pvt_app.optwind.plan import load_plan
 
 
@@ -108,7 +108,6 @@ def test_json_round_trips_and_pddl_writes_the_problem(simple_pit_planned, tmp_pa
     world, inst, plan, _ = simple_pit_planned
     [path] = write_plan(plan, inst, world, tmp_path / "plan.json", "json")
     assert load_plan(path, inst).stops == plan.stops
-    pytest.importorskip("unified_planning")
     files = write_plan(plan, inst, world, tmp_path / "pddl", "pddl")
     assert sorted(p.name for p in files) == ["domain.pddl", "problem.pddl"]
     assert "(define (problem" in (tmp_path / "pddl" / "problem.pddl").read_text()

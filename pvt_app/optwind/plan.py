@@ -9,7 +9,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from pvt_app.errors import InputError, key_path
-from pvt_app.fileio import read_json
+from pvt_app.files.atomic import read_json
 from pvt_app.optwind.instance import Instance
 
 PLAN_FORMAT = "pvt-plan/1"
@@ -60,7 +60,7 @@ class _PlanFile(BaseModel):
     planner: str | None = None
     stops: list[_StopSpec]
     meta: dict[str, Any] = {}
-    made_for: dict[str, Any] | None = None  # the site and start (optwind/provenance.py); older files lack it
+    made_for: dict[str, Any] | None = None  # the site and start (site/provenance.py); older files lack it
 
 
 def plan_from_dict(data: Any, instance: Instance, source: str = "<memory>") -> Plan:

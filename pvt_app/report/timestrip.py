@@ -17,8 +17,8 @@ MAX_FACE_LANES = 12
 
 
 def timestrip_png(world: World, inst: Instance, plan: Plan, score: PlanScore) -> bytes:
-    from pvt_app.rehearsal import build_timeline, sun_az_el
     from pvt_app.report.figures import _figure, _png
+    from pvt_app.report.timeline import build_timeline, sun_az_el
 
     tl = build_timeline(world, inst, plan, score)
     end_h = max(e.t_end_s for e in tl.events) / 3600 or 1.0

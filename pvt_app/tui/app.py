@@ -15,9 +15,9 @@ from textual.screen import Screen
 
 from pvt_app.errors import InputError
 from pvt_app.plugins import PluginHost, default_host
-from pvt_app.session import Session, read_session_file, save_session, session_from_dict
-from pvt_app.settings import Settings, load_settings, save_settings
 from pvt_app.site.edit import SiteDraft
+from pvt_app.state.session import Session, read_session_file, save_session, session_from_dict
+from pvt_app.state.settings import Settings, load_settings, save_settings
 from pvt_app.tui.dialogs import Prompt
 from pvt_app.tui.keep import Confirm, autosave_path
 from pvt_app.tui.messages import PlansChanged, StepSelected, WorldBuilt, WorldFailed
@@ -130,14 +130,11 @@ class PvtApp(App[None]):
 
     @work(thread=True, exclusive=True, group="world")
     def build_world(self, path: Path) -> None:
-        from pvt_app.site.loader import load_site
-        from pvt_app.world.build import build_world
-        from pvt_app.world.instance import world_instance
+        from pvt_app.world.project import open_world
 
         try:
-            loaded = load_site(path, self.host)
-            world = build_world(loaded)
-            self.post_message(WorldBuilt(loaded, world, world_instance(world)))
+            project = open_world(path, self.host)
+            self.post_message(WorldBuilt(project.loaded, project.world, project.instance))
         except InputError as exc:
             self.post_message(WorldFailed(str(path), exc.message))
         except Exception as exc:  # a failing plugin must leave the app usable
@@ -254,7 +251,7 @@ class PvtApp(App[None]):
         """Add plan files made by `pvt plan` to the comparison, each checked against this
         site's instance (a plan for another site is refused, naming the file)."""
         from pvt_app.optwind.plan import load_plan
-        from pvt_app.optwind.provenance import site_for_plan
+        from pvt_app.site.provenance import site_for_plan
 
         assert self.workspace.inst is not None
         added = []

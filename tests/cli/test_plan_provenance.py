@@ -11,7 +11,8 @@ import shutil
 import pytest
 
 from pvt_app.cli import main
-from pvt_app.optwind.provenance import made_for, plan_digest, site_digest, site_files
+from pvt_app.optwind.provenance import plan_digest
+from pvt_app.site.provenance import made_for, site_digest, site_files
 
 
 @pytest.fixture(scope="module")

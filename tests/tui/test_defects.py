@@ -9,7 +9,7 @@ import sys
 
 from textual.widgets import DataTable, Footer, Input, Label, Markdown
 
-from pvt_app.interfaces import Option
+from pvt_app.optwind.contract import Option
 from pvt_app.tui.screens.help import HelpScreen
 from pvt_app.tui.texts import in_hours, outcome_line, progress_line, unique_label, violation_stop
 from pvt_app.tui.widgets.options_form import option_bounds

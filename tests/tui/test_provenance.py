@@ -8,11 +8,11 @@ import json
 
 import pytest
 
-from pvt_app.fileio import write_json_atomic
+from pvt_app.files.atomic import write_json_atomic
 from pvt_app.optwind.plan import plan_to_dict
 from pvt_app.optwind.provenance import plan_digest, run_plan_problem
 from pvt_app.planning.run import run_planner
-from pvt_app.rehearsal import build_timeline
+from pvt_app.report.timeline import build_timeline
 from tests.tui.conftest import SIZE, shown, wait_for, world_ready
 
 

@@ -29,9 +29,9 @@ def session_with_picture(tmp_path):
     from PIL import Image
 
     from pvt_app.planning.run import run_planner
-    from pvt_app.rehearsal import build_timeline
-    from pvt_app.session import SavedPlan, Session, save_session
+    from pvt_app.report.timeline import build_timeline
     from pvt_app.site import load_site
+    from pvt_app.state.session import SavedPlan, Session, save_session
     from pvt_app.world import build_world
     from pvt_app.world.instance import world_instance
 

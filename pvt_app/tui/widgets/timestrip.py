@@ -22,7 +22,7 @@ if TYPE_CHECKING:
     from pvt_app.optwind.instance import Instance
     from pvt_app.optwind.plan import Plan
     from pvt_app.optwind.value import PlanScore
-    from pvt_app.rehearsal import Timeline
+    from pvt_app.report.timeline import Timeline
     from pvt_app.world.build import World
 
 LABEL = 12  # width of the lane names
@@ -172,7 +172,7 @@ def _moves(lanes: _Lanes, tl: Timeline, view: View) -> None:
 
 
 def _sun(cells: list[list[str]], world: World, view: View) -> None:
-    from pvt_app.rehearsal import sun_az_el
+    from pvt_app.report.timeline import sun_az_el
 
     times = np.array([view.time_at(c) for c in range(view.width)])
     sun = world.loaded.sun_plugin.directions(world.loaded.sun_config, world.site, times)

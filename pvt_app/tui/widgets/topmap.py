@@ -19,7 +19,7 @@ from textual.widgets import Static
 if TYPE_CHECKING:
     from pvt_app.optwind.instance import Instance
     from pvt_app.optwind.value import PlanScore
-    from pvt_app.rehearsal import Timeline
+    from pvt_app.report.timeline import Timeline
     from pvt_app.world.build import World
 
 ARROWS = "↑↗→↘↓↙←↖"  # by azimuth, clockwise from north in 45° steps
