@@ -20,11 +20,21 @@ from pvt_app.recon.reconstruct import ReconstructionError
 CORE_COMMANDS = (world, plans, plugins, bench, tui, sun, rover, thresholds, recon)
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return f"pvt {version('pvt')}"
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return "pvt (version unknown: not installed)"
+
+
 def build_parser(host=None) -> argparse.ArgumentParser:  # type: ignore[no-untyped-def]
     """The core's commands, then those the plugins of `host` (default: the default host) add."""
     from pvt_app.plugins import default_host
 
     parser = argparse.ArgumentParser(prog="pvt", description="Planned-view-trajectory mission planner.")
+    parser.add_argument("--version", action="version", version=_version())
     commands = CommandRegister(parser.add_subparsers(dest="command", metavar="COMMAND"))
     for module in CORE_COMMANDS:
         module.add_commands(commands)

@@ -71,6 +71,8 @@ def add_commands(commands: CommandRegister) -> None:
     bt.add_argument("--keys", type=int, default=60, help="key presses per mode")
     bt.add_argument("--modes", default="process,thread", help="planner modes to measure side by side")
     bt.add_argument("--json", action="store_true")
+    bt.add_argument("--open", type=int, metavar="N",
+                    help="instead: time opening the site to the World screen, N runs as is and N with the other core busy")
     bs = commands.add("sun", cmd_bench_sun, "sun directions per second: SPICE on each body vs the analytic sun",
                       group="bench")
     bs.add_argument("--epochs", type=int, default=1000)

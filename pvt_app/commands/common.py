@@ -29,8 +29,13 @@ def load_instance(path: str) -> Instance:
 
 
 def site_project(args: argparse.Namespace) -> Project:
-    """`--site` opened, its instance started where `--start` says (as `pvt plan --start`)."""
-    return open_project(args.site).starting_at(args.start)
+    """`--site` opened, its instance started where `--start` says (as `pvt plan --start`).
+    For a command on a plan file (`args.plan`), each defaults to what the plan records
+    (`made_for`), and a `--site` the plan was not made for is refused."""
+    from pvt_app.site.provenance import site_for_plan, start_for_plan
+
+    plan = getattr(args, "plan", None)
+    return open_project(site_for_plan(plan, args.site, DEFAULT_SITE)).starting_at(start_for_plan(plan, args.start))
 
 
 def emit(args: argparse.Namespace, data: dict[str, Any], text: str) -> None:

@@ -83,6 +83,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
         from pvt_app.planning.gaps import result_bound_fields
 
         score_doc.update(result_bound_fields(result))
+    if not args.instance.endswith(".json"):  # made from a site: record which, and the start
+        from pvt_app.site.provenance import made_for
+
+        plan_doc["made_for"] = made_for(args.instance, result.start)
     data = {"planner": result.label, "start": result.start, "seconds": result.seconds, "plan": plan_doc,
             "score": score_doc}
     if args.output:
@@ -128,6 +132,11 @@ def cmd_rehearse(args: argparse.Namespace) -> int:
     project = site_project(args)
     world, inst = project.world, project.instance
     plan = load_plan(args.plan, inst)
+    if args.run:
+        from pvt_app.optwind.provenance import check_run_for_plan
+
+        if doubt := check_run_for_plan(args.run, plan, inst):
+            print(f"warning: {doubt}", file=sys.stderr)
     tl = build_timeline(world, inst, plan, score_plan(inst, plan))
     print("step  time (h)  utc                  sun az  sun el  event                                      value %")
     for k, e in enumerate(tl.events):
@@ -216,7 +225,7 @@ def _plan_of_site(commands: CommandRegister, name: str, run, help: str) -> argpa
     """A command on a plan file of a site, made from `--start` (as `pvt plan --start`)."""
     sp = commands.add(name, run, help)
     sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
-    sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("--site", help=f"the plan's site, file or built-in name (default: the one the plan records, else {DEFAULT_SITE})")
     sp.add_argument("--start", type=int, help="the start position the plan was made from (as pvt plan --start)")
     return sp
 
@@ -249,8 +258,9 @@ def add_commands(commands: CommandRegister) -> None:
     sp.add_argument("--markdown", help="also write the table as Markdown")
     sp.add_argument("--json", action="store_true")
 
-    _plan_of_site(commands, "rehearse", cmd_rehearse,
-                  "a plan's day as a timeline: drives, images, what each earned, the sun")
+    sp = _plan_of_site(commands, "rehearse", cmd_rehearse,
+                       "a plan's day as a timeline: drives, images, what each earned, the sun")
+    sp.add_argument("--run", help="a rover run directory: refused if it executed another plan")
 
     sp = _plan_of_site(commands, "export", cmd_export, "write a plan as json, csv (image events), geojson, kml or pddl")
     sp.add_argument("--format", help="a registered plan format: json, csv, geojson, kml, pddl, … (default: from "
@@ -262,7 +272,7 @@ def add_commands(commands: CommandRegister) -> None:
 
     sp = commands.add("view", cmd_view, "show the site (and a plan) in the 3D viewer in a web browser")
     sp.add_argument("plan", nargs="?", help="plan JSON (pvt-plan/1) whose route to draw")
-    sp.add_argument("--site", default=DEFAULT_SITE, help=f"site file or built-in name (default {DEFAULT_SITE})")
+    sp.add_argument("--site", help=f"the plan's site, file or built-in name (default: the one the plan records, else {DEFAULT_SITE})")
     sp.add_argument("--mode", default="lit", help="face colours: lit, views or value (default lit)")
     sp.add_argument("--division", type=int, default=0, help="division for lit/views colours (default 0)")
     sp.add_argument("--step", type=int, help="show the rover at this stop of the plan (0-based)")

@@ -31,9 +31,14 @@ def cache_root(kind: str) -> Path:
 def referenced_files(loaded: LoadedSite) -> list[Path]:
     """Every file the site file names (any string value that is an existing file, relative
     to the site's folder or absolute), sorted: whatever a plugin reads, pvt need not know."""
-    data = yaml.safe_load(loaded.path.read_text())
-    found = {p.resolve() for p in _files_named(data, loaded.base_dir)}
-    return sorted(found - {loaded.path.resolve()})
+    return files_named_in(loaded.path)
+
+
+def files_named_in(site_file: Path) -> list[Path]:
+    """`referenced_files` of a site file not loaded (relative names are relative to its folder)."""
+    data = yaml.safe_load(site_file.read_text())
+    found = {p.resolve() for p in _files_named(data, site_file.parent)}
+    return sorted(found - {site_file.resolve()})
 
 
 def _files_named(value: Any, base: Path) -> Iterator[Path]:

@@ -143,6 +143,7 @@ def simulate(project: Project, plan: Plan, out: str | Path, *, plan_path: str | 
              progress: Callable[[str], None] | None = None) -> RunOutcome:
     """Open the driver `driver_name` of the project's host and execute `plan` (made for the
     project's instance; `plan_path` is where it was read from, for run.json) into `out`."""
+    from pvt_app.optwind.provenance import plan_digest
     from pvt_app.optwind.value import score_plan
     from pvt_app.plugins import ROVER_DRIVERS
 
@@ -158,7 +159,7 @@ def simulate(project: Project, plan: Plan, out: str | Path, *, plan_path: str | 
     planned_stops(mission)  # refuses unreachable legs before anything is written
     meta = {"site": str(Path(project.loaded.path).resolve()),
             "plan": None if plan_path is None else str(Path(plan_path).resolve()),
-            "instance_hash": inst.hash, "driver": driver_name, "seed": seed}
+            "instance_hash": inst.hash, "plan_sha256": plan_digest(plan, inst), "driver": driver_name, "seed": seed}
     driver = plugin.open(mission)
     try:
         writer.begin({**meta, **driver.describe(), **truth_record(driver, writer.dir)}, camera)

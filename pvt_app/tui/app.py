@@ -3,9 +3,10 @@ switches between the screens and saves sessions. Screens do the work of their re
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from functools import partial
 from pathlib import Path
+from typing import Any
 
 from textual import on, work
 from textual.app import App, SystemCommand
@@ -18,7 +19,8 @@ from pvt_app.site.edit import SiteDraft
 from pvt_app.state.session import Session, read_session_file, save_session, session_from_dict
 from pvt_app.state.settings import Settings, load_settings, save_settings
 from pvt_app.tui.dialogs import Prompt
-from pvt_app.tui.messages import StepSelected, WorldBuilt, WorldFailed
+from pvt_app.tui.keep import Confirm, autosave_path
+from pvt_app.tui.messages import PlansChanged, StepSelected, WorldBuilt, WorldFailed
 from pvt_app.tui.outputs import ViewerLink, export_plan, slug, write_plan_report
 from pvt_app.tui.screens.base import PvtScreen
 from pvt_app.tui.screens.edit import EditScreen
@@ -44,18 +46,20 @@ class PvtApp(App[None]):
         Binding("4", "switch_mode('edit')", "Edit"),
         Binding("5", "switch_mode('rehearse')", "Rehearse"),
         Binding("question_mark,f1", "help", "Help", key_display="?"),
-        Binding("ctrl+s", "save_session", "Save session"),
-        Binding("ctrl+o", "open_session", "Open session"),
-        Binding("v", "viewer", "3D view"),
-        Binding("x", "export", "Export plan"),
-        Binding("m", "report", "Report"),
+        # Shown in the help and the palette (ctrl+p), not the footer, so every footer fits.
+        Binding("ctrl+s", "save_session", "Save session", show=False),
+        Binding("ctrl+o", "open_session", "Open session", show=False),
+        Binding("v", "viewer", "3D view", show=False),
+        Binding("x", "export", "Export plan", show=False),
+        Binding("m", "report", "Report", show=False),
+        Binding("i", "import_plans", "Import plan files", show=False),
         Binding("q", "quit", "Quit"),
     ]
 
     def __init__(self, *, site: str | Path | None = None, host: PluginHost | None = None,
                  run_dir: str | Path | None = None, session: str | Path | None = None,
                  planner_mode: str = "process", settings_file: Path | None = None,
-                 cancel_grace_s: float = 3.0) -> None:
+                 cancel_grace_s: float = 3.0, plans: tuple[str | Path, ...] = ()) -> None:
         super().__init__()
         self.cancel_grace_s = cancel_grace_s
         self.viewer = ViewerLink()
@@ -67,6 +71,15 @@ class PvtApp(App[None]):
         self.settings = self._read_settings()
         self._initial_site, self._run_dir, self._session_path = site, run_dir, session
         self._pending_session: tuple[dict, str] | None = None  # type: ignore[type-arg]
+        self._plans_to_import = tuple(plans)
+        self._autosave_offer: tuple[Path, dict] | None = None  # type: ignore[type-arg]
+
+    def run(self, *args: Any, **kwargs: Any) -> Any:
+        from pvt_app.tui.terminal import probe_image_support
+
+        if not kwargs.get("headless"):
+            self._image_problem = probe_image_support()  # before Textual reads the keyboard
+        return super().run(*args, **kwargs)
 
     def _read_settings(self) -> Settings:
         try:
@@ -77,6 +90,11 @@ class PvtApp(App[None]):
 
     def on_mount(self) -> None:
         self.switch_mode("site")
+        # Read now, offered once the first screen is settled (after the first world when a
+        # site is given); until answered, nothing is autosaved over it.
+        self._autosave_offer = self._read_autosave()
+        if not self._initial_site or self._session_path:
+            self.call_after_refresh(self._offer_autosave)
         if problem := getattr(self, "_settings_problem", None):
             self.notify(f"settings not read: {problem}", severity="warning")
         if self._run_dir:
@@ -90,12 +108,18 @@ class PvtApp(App[None]):
             self.open_site(str(self._initial_site))
 
     # -- sites and worlds ---------------------------------------------------------------
-    def open_site(self, name_or_path: str) -> None:
-        """Open a site for editing and build its world in a worker."""
+    def open_site(self, name_or_path: str, *, confirmed: bool = False) -> None:
+        """Open a site for editing and build its world in a worker (asking first when that
+        would set unsaved plans of another site aside)."""
         from pvt_app.site.loader import resolve_site
 
         try:
             path = resolve_site(name_or_path)
+            other = self.workspace.site_path is not None and path.resolve() != self.workspace.site_path.resolve()
+            if other and not confirmed and self.workspace.unsaved:
+                self._confirm(f"Open {path.name} and set aside {self.workspace.unsaved} unsaved plan(s)?",
+                              lambda: self.open_site(name_or_path, confirmed=True))
+                return
             self.draft = SiteDraft(path)
         except InputError as exc:
             self.notify(exc.message, title="Site not opened", severity="error")
@@ -129,6 +153,10 @@ class PvtApp(App[None]):
         if self.current_mode == "site" and self._pending_session is None:
             self.switch_mode("world")
         self._pending_session = None
+        if self._plans_to_import:
+            self.import_plans(self._plans_to_import)
+            self._plans_to_import = ()
+        self.call_after_refresh(self._offer_autosave)
 
     @on(WorldFailed)
     def _world_failed(self, event: WorldFailed) -> None:
@@ -170,6 +198,7 @@ class PvtApp(App[None]):
         except OSError as exc:
             self.notify(str(exc), title="Session not saved", severity="error")
             return
+        self.workspace.mark_saved()
         self._remember(session=saved)
         self.notify(f"saved the session to {saved}")
 
@@ -177,7 +206,11 @@ class PvtApp(App[None]):
         recent = self.settings.recent_sessions[0] if self.settings.recent_sessions else ""
         self.push_screen(Prompt("Open a session file", recent), lambda p: self.open_session(p) if p else None)
 
-    def open_session(self, path: str) -> None:
+    def open_session(self, path: str, *, confirmed: bool = False) -> None:
+        if self.workspace.unsaved and not confirmed:
+            self._confirm(f"Open {Path(path).name} and replace {self.workspace.unsaved} unsaved plan(s)?",
+                          lambda: self.open_session(path, confirmed=True))
+            return
         try:
             data = read_session_file(path)
         except InputError as exc:
@@ -205,6 +238,86 @@ class PvtApp(App[None]):
         self._remember(session=Path(path))
         self.notify(f"restored {len(session.plans)} plan(s) from {path}")
         self.switch_mode("rehearse" if session.selected is not None else "plan")
+
+    # -- plan files -----------------------------------------------------------------------
+    def action_import_plans(self) -> None:
+        if self.workspace.inst is None:
+            self.notify("Open a site first (1).", severity="warning")
+            return
+        self.push_screen(Prompt("Import plan files (pvt-plan/1; several: separate with spaces)"),
+                         lambda text: self.import_plans(tuple(text.split())) if text else None)
+
+    def import_plans(self, paths: tuple[str | Path, ...]) -> None:
+        """Add plan files made by `pvt plan` to the comparison, each checked against this
+        site's instance (a plan for another site is refused, naming the file)."""
+        from pvt_app.optwind.plan import load_plan
+        from pvt_app.site.provenance import site_for_plan
+
+        assert self.workspace.inst is not None
+        added = []
+        for path in paths:
+            try:
+                site_for_plan(path, str(self.workspace.site_path), "")  # refuses a plan made for another site
+                plan = load_plan(path, self.workspace.inst)
+            except InputError as exc:
+                self.notify(exc.message, title="Plan not imported", severity="error", timeout=10)
+                continue
+            index = self.workspace.add_plan(Path(path).stem, plan, note=f"from {Path(path).name}")
+            added.append(self.workspace.plans[index].label)
+        if added:
+            if self.workspace.selected is None:
+                self.workspace.select(len(self.workspace.plans) - len(added))
+            self.post_message(PlansChanged(self.workspace.selected))
+            self._refresh_screen()
+            self.notify("imported " + ", ".join(added))
+
+    # -- no lost work ---------------------------------------------------------------------
+    def _confirm(self, question: str, then: Callable[[], None]) -> None:
+        detail = "ctrl+s saves the session first." + (
+            f"\nThe plans are autosaved to {autosave_path()}." if autosave_path() else "")
+        self.push_screen(Confirm(question, detail), lambda yes: then() if yes else None)
+
+    async def action_quit(self) -> None:
+        if self.workspace.unsaved:
+            self._confirm(f"Quit with {self.workspace.unsaved} unsaved plan(s)?", self.exit)
+        else:
+            self.exit()
+
+    @on(PlansChanged)
+    def _autosave(self) -> None:
+        path = autosave_path()
+        if path is None or self.workspace.inst is None or not self.workspace.plans or self._autosave_offer:
+            return
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            save_session(path, self.workspace.to_session(), self.workspace.inst)
+        except OSError as exc:
+            self.notify(f"autosave failed: {exc}", severity="warning")
+
+    def _read_autosave(self) -> tuple[Path, dict] | None:  # type: ignore[type-arg]
+        path = autosave_path()
+        if path is None or self._session_path or not path.is_file():
+            return None
+        try:
+            data = read_session_file(path)
+        except InputError:
+            return None  # a broken autosave is not worth a question
+        return (path, data) if data.get("plans") else None
+
+    def _offer_autosave(self) -> None:
+        if not self._autosave_offer:
+            return
+        path, data = self._autosave_offer
+
+        def answered(yes: bool | None) -> None:
+            self._autosave_offer = None
+            if yes:
+                self.open_session(str(path), confirmed=True)  # replaces what is open, as asked
+            else:
+                self._autosave()
+
+        question = f"Restore the autosaved session ({len(data['plans'])} plan(s) of {Path(data['site']).name})?"
+        self.push_screen(Confirm(question, str(path)), answered)
 
     # -- help, palette, features of other packages ----------------------------------------
     def help_sections(self) -> dict[str, list[Binding]]:
@@ -244,6 +357,12 @@ class PvtApp(App[None]):
         else:
             self.call_from_thread(self.notify, f"3D view at {url} (open it in a browser)", title="3D viewer",
                                   timeout=15)
+            self.call_from_thread(self._show_viewer_url, url)
+
+    def _show_viewer_url(self, url: str) -> None:
+        """The viewer's address stays in the header while it runs (the notice goes away)."""
+        base = self.sub_title.split("   3D view ")[0]
+        self.sub_title = f"{base}   3D view {url}"
 
     @on(StepSelected)
     def _step_selected(self, event: StepSelected) -> None:
@@ -289,7 +408,8 @@ class PvtApp(App[None]):
         if entry is None or world is None:
             self.notify("Select a plan first (3, Enter on a row).", severity="warning")
             return
-        self.push_screen(Prompt("Write the Markdown report into the folder", f"report-{slug(entry.label)}"),
+        self.push_screen(Prompt("Write the Markdown report into the folder",
+                                f"report-{slug(world.site.name)}-{slug(entry.label)}"),
                          self._report_answered)
 
     def _report_answered(self, out_dir: str | None) -> None:

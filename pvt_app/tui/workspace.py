@@ -13,6 +13,7 @@ from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import PlanScore, score_plan
 from pvt_app.report.timeline import Timeline, build_timeline, load_captures
 from pvt_app.state.session import SavedPlan, Session
+from pvt_app.tui.texts import unique_label
 
 if TYPE_CHECKING:
     from pvt_app.site.contract import LoadedSite
@@ -31,7 +32,7 @@ class PlanEntry:
 
     @property
     def edited(self) -> bool:
-        return self.label.endswith("(edited)")
+        return "(edited)" in self.label
 
 
 class Workspace:
@@ -46,6 +47,22 @@ class Workspace:
         self.run_dir: Path | None = None
         self.captures: dict[tuple[int, int], Path] = {}
         self._timeline: tuple[int | None, Plan, Timeline] | None = None  # (selected, plan, its timeline)
+        self._saved: tuple[tuple[str, Plan], ...] = ()  # the plans as last saved or restored
+
+    # -- unsaved work -------------------------------------------------------------------
+    def _fingerprint(self) -> tuple[tuple[str, Plan], ...]:
+        return tuple((p.label, p.plan) for p in self.plans)
+
+    @property
+    def unsaved(self) -> int:
+        """How many plans would be lost (0 when the plans are as last saved or restored)."""
+        if self._fingerprint() == self._saved:
+            return 0
+        saved = set(self._saved)
+        return sum(1 for f in self._fingerprint() if f not in saved) or len(self.plans)
+
+    def mark_saved(self) -> None:
+        self._saved = self._fingerprint()
 
     # -- the site -----------------------------------------------------------------------
     def set_world(self, loaded: LoadedSite, world: World, inst: Instance) -> int:
@@ -62,12 +79,25 @@ class Workspace:
         self.run_dir = Path(run_dir) if run_dir else None
         self.captures = load_captures(self.run_dir) if self.run_dir else {}
 
+    def run_check(self) -> tuple[str, str]:
+        """Whether the run directory's pictures are of the selected plan (see provenance)."""
+        from pvt_app.optwind.provenance import run_plan_problem
+
+        entry = self.current
+        if self.run_dir is None or entry is None or self.inst is None:
+            return "unknown", ""
+        key = (self.run_dir, entry.plan)
+        if getattr(self, "_run_check", (None, None))[0] != key:
+            self._run_check = (key, run_plan_problem(self.run_dir, entry.plan, self.inst))
+        return self._run_check[1]
+
     # -- plans --------------------------------------------------------------------------
     def score(self, plan: Plan) -> PlanScore:
         assert self.inst is not None
         return score_plan(self.inst, plan)
 
     def add_plan(self, label: str, plan: Plan, seconds: float = 0.0, note: str = "") -> int:
+        label = unique_label(label, (p.label for p in self.plans))
         self.plans.append(PlanEntry(label, plan, self.score(plan), seconds, note))
         return len(self.plans) - 1
 
@@ -120,3 +150,4 @@ class Workspace:
             self.add_plan(saved.label, saved.plan, saved.seconds, saved.note)
         self.selected, self.step = session.selected, session.rehearsal_step
         self._timeline = None
+        self.mark_saved()

@@ -16,6 +16,7 @@ SIZE = (150, 46)
 @pytest.fixture
 def make(tmp_path, monkeypatch):
     monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+    monkeypatch.setenv("PVT_DATA_DIR", str(tmp_path / "data"))  # the autosave, kept out of $HOME
     from pvt_app.tui import make_app
 
     def build(site="simple-pit", **kwargs):
@@ -64,6 +65,11 @@ async def run_planner_in_app(pilot, name: str) -> None:
 
 def _status(app) -> str:
     return str(app.screen.query_one("#job-status").render())
+
+
+def shown(app, selector: str) -> str:
+    """What a widget of the current screen shows now."""
+    return str(app.screen.query_one(selector).render())
 
 
 def status_text(app) -> str:

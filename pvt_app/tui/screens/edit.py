@@ -4,6 +4,7 @@ the locked stops."""
 
 from __future__ import annotations
 
+from rich.text import Text
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
@@ -11,12 +12,15 @@ from textual.containers import Vertical
 from textual.widgets import DataTable, Static
 
 from pvt_app.optwind.plan import Stop
+from pvt_app.optwind.value import PlanScore
 from pvt_app.planning.job import PlanJob
 from pvt_app.planning.run import PlannerSpec
 from pvt_app.tui.dialogs import PlannerChoice, StopDialog
 from pvt_app.tui.messages import PlansChanged
 from pvt_app.tui.screens.base import PvtScreen
+from pvt_app.tui.texts import in_hours, violation_stop
 from pvt_app.tui.widgets.job_control import JobControl
+from pvt_app.tui.widgets.timestrip import TimeStrip
 
 #: Planners known to keep PlanRequest.locked stops; others are offered too, and checked.
 LOCK_AWARE = ("tointrep", "ils")
@@ -28,30 +32,46 @@ def keeps_locked(stops: tuple[Stop, ...], locked: tuple[Stop, ...]) -> bool:
     return all(any(x == (s.node, s.faces) for x in it) for s in locked)
 
 
+def score_line(sc: PlanScore) -> str:
+    """The plan's value, or, for a plan that breaks a rule, the rule (in hours) first: its
+    value cannot be earned as planned."""
+    head = f"views {sc.n_views}   path {sc.path_length_m:.0f} m"
+    if sc.feasible:
+        return (f"value {sc.value_pct:.1f}%   expected value {sc.expected_value_pct:.1f}%   {head}   "
+                "[green]feasible[/]")
+    return (f"[b red]INFEASIBLE[/]: {in_hours(sc.violation or '')}   value — (not earned as planned; "
+            f"{sc.value_pct:.1f}% if it could be flown)   {head}")
+
+
 class EditScreen(PvtScreen):
     AUTO_FOCUS = "#stops"
     BINDINGS = [
-        Binding("a", "add", "Add stop"),
-        Binding("e", "change", "Change stop"),
-        Binding("d", "delete", "Delete stop"),
-        Binding("left_square_bracket", "move(-1)", "Move up"),
-        Binding("right_square_bracket", "move(1)", "Move down"),
-        Binding("l", "lock", "Lock/unlock"),
-        Binding("c", "complete", "Complete around locks"),
-        Binding("escape", "cancel", "Cancel run", show=False),
+        Binding("a", "add", "Add"),
+        Binding("e", "change", "Change"),
+        Binding("d", "delete", "Delete"),
+        Binding("left_square_bracket", "move(-1)", "Up", key_display="["),
+        Binding("right_square_bracket", "move(1)", "Down", key_display="]"),
+        Binding("l", "lock", "Lock"),
+        Binding("c", "complete", "Complete"),
+        Binding("ctrl+z", "undo", "Undo"),
+        Binding("ctrl+y", "redo", "Redo"),
+        Binding("escape", "cancel", "Stop the completing planner", show=False),
     ]
 
     def compose_body(self) -> ComposeResult:
         with Vertical():
             yield Static("", id="edit-title")
+            yield TimeStrip(id="time-strip")
             yield DataTable(id="stops", cursor_type="row", zebra_stripes=True)
             yield Static("", id="edit-score")
             yield JobControl(id="edit-job")
 
     def on_mount(self) -> None:
+        self.undo: list[tuple[int, tuple[Stop, ...]]] = []  # (selected plan, its stops before an edit)
+        self.redo: list[tuple[int, tuple[Stop, ...]]] = []
         self.query_one("#stops", DataTable).add_columns(
-            "stop", "lock", "div", "pos", "arrive (h)", "start (h)", "leg (m)", "views (face: earned, why)",
-            "value %", "exp. %")
+            "stop", "lock", "div", "pos", "arrive (h)", "start (h)", "leg (m)", "value %", "exp. %",
+            "views (face: earned, why)")
         self.refresh_view()
 
     @property
@@ -73,24 +93,65 @@ class EditScreen(PvtScreen):
             self.query_one("#edit-score", Static).update("")
             return
         title.update(f"editing [b]{entry.label}[/b]   (a add, e change, d delete, [ ] move, l lock, c complete)")
+        broken = violation_stop(entry.score.violation)
         for k, (stop, s) in enumerate(zip(entry.plan.stops, entry.score.stops)):
             t, l = divmod(stop.node, inst.n_positions)
             views = "; ".join(f"{v.face}: {v.earned:g} {v.reason}" for v in s.views) or "-"
-            table.add_row(str(k), "🔒" if stop.locked else "", str(t), str(l), f"{s.arrival_s / 3600:.2f}",
-                          f"{s.start_s / 3600:.2f}", f"{s.leg_m:.0f}", views, f"{s.cumulative_value_pct:.1f}",
-                          f"{s.cumulative_expected_pct:.1f}")
+            cells = [f"✗ {k}" if k == broken else str(k), "🔒" if stop.locked else "", str(t), str(l),
+                     f"{s.arrival_s / 3600:.2f}", f"{s.start_s / 3600:.2f}", f"{s.leg_m:.0f}",
+                     f"{s.cumulative_value_pct:.1f}", f"{s.cumulative_expected_pct:.1f}", views]
+            style = "bold red" if k == broken else ""
+            table.add_row(*(Text(c, style=style) for c in cells), key=str(k))
         if entry.plan.stops:
             table.move_cursor(row=max(0, min(keep, len(entry.plan.stops) - 1)))
-        sc = entry.score
-        state = "[green]feasible[/]" if sc.feasible else f"[b red]INFEASIBLE[/]: {sc.violation}"
-        self.query_one("#edit-score", Static).update(
-            f"value {sc.value_pct:.1f}%   expected value {sc.expected_value_pct:.1f}%   views {sc.n_views}   "
-            f"path {sc.path_length_m:.0f} m   {state}")
+        self.query_one("#edit-score", Static).update(score_line(entry.score))
+        self._show_strip()
 
-    def _apply(self, stops: tuple[Stop, ...], cursor: int) -> None:
+    def _show_strip(self) -> None:
+        """The strip at the first event of the stop under the cursor."""
+        entry, tl = self.ws.current, self.ws.timeline()
+        strip = self.query_one(TimeStrip)
+        if entry is None or tl is None:
+            strip.show(None, None, None, None, None, 0)
+            return
+        k = self._cursor()
+        step = next((i for i, e in enumerate(tl.events) if e.stop == k), 0)
+        strip.show(self.ws.world, self.ws.inst, entry.plan, entry.score, tl, step)
+
+    @on(DataTable.RowHighlighted, "#stops")
+    def _row_highlighted(self) -> None:
+        self._show_strip()
+
+    def _apply(self, stops: tuple[Stop, ...], cursor: int, *, record: bool = True) -> None:
+        if record:
+            self.undo.append((self._edited_index(), self._stops))
+            self.redo.clear()
         self.ws.edit_current(stops)
         self.post_message(PlansChanged(self.ws.selected))
         self.refresh_view(cursor)
+
+    def _edited_index(self) -> int:
+        """The plan an edit lands on: the selected one when it is already a hand-edited copy,
+        else the copy about to be made (the next index)."""
+        entry = self.ws.current
+        assert entry is not None and self.ws.selected is not None
+        return self.ws.selected if entry.edited else len(self.ws.plans)
+
+    def action_undo(self) -> None:
+        self._undo_redo(self.undo, self.redo, "undo")
+
+    def action_redo(self) -> None:
+        self._undo_redo(self.redo, self.undo, "redo")
+
+    def _undo_redo(self, source: list[tuple[int, tuple[Stop, ...]]],
+                   target: list[tuple[int, tuple[Stop, ...]]], what: str) -> None:
+        if not source or source[-1][0] >= len(self.ws.plans):
+            self.notify(f"Nothing to {what}.")
+            return
+        index, stops = source.pop()
+        self.ws.select(index)
+        target.append((index, self._stops))
+        self._apply(stops, min(self._cursor(), max(0, len(stops) - 1)), record=False)
 
     def _need_plan(self) -> bool:
         if self.ws.current is None or self.ws.inst is None:
@@ -108,7 +169,8 @@ class EditScreen(PvtScreen):
             if stop is not None:
                 self._apply(self._stops[:at] + (stop,) + self._stops[at:], at)
 
-        self.app.push_screen(StopDialog(self.ws.inst, None, f"Add a stop after stop {at - 1}"), added)  # type: ignore[arg-type]
+        self.app.push_screen(StopDialog(self.ws.inst, None, f"Add a stop after stop {at - 1}",  # type: ignore[arg-type]
+                                        self._divisions_around(at - 1, at)), added)
 
     def action_change(self) -> None:
         if not self._need_plan() or not self._stops:
@@ -119,7 +181,14 @@ class EditScreen(PvtScreen):
             if stop is not None:
                 self._apply(self._stops[:k] + (stop,) + self._stops[k + 1:], k)
 
-        self.app.push_screen(StopDialog(self.ws.inst, self._stops[k], f"Change stop {k}"), changed)  # type: ignore[arg-type]
+        self.app.push_screen(StopDialog(self.ws.inst, self._stops[k], f"Change stop {k}",  # type: ignore[arg-type]
+                                        self._divisions_around(k - 1, k + 1)), changed)
+
+    def _divisions_around(self, before: int, after: int) -> tuple[int | None, int | None]:
+        """The divisions of the stops a new or changed stop goes between (None: no such stop)."""
+        n, stops = self.ws.inst.n_positions, self._stops  # type: ignore[union-attr]
+        return (stops[before].node // n if 0 <= before < len(stops) else None,
+                stops[after].node // n if 0 <= after < len(stops) else None)
 
     def action_delete(self) -> None:
         if self._need_plan() and self._stops:
