@@ -617,6 +617,9 @@ def build_parser() -> argparse.ArgumentParser:
     from pvt_app.thresholds.cli import add_thresholds_arguments
 
     add_thresholds_arguments(sp)
+    from pvt_app.tasks.sweep import add_sweep_arguments, cmd_sweep
+
+    add_sweep_arguments(add("sweep", cmd_sweep, "what-if over site keys × planners × seeds, on a Dask cluster"))
     from pvt_app.recon.commands import add_recon_commands
 
     add_recon_commands(add, bsub)

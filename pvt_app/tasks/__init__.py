@@ -1,0 +1,1 @@
+"""Tasks that fan out, run on dask.distributed (DESIGN §12)."""
