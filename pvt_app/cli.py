@@ -421,6 +421,10 @@ def cmd_tui(args: argparse.Namespace) -> int:
 
 
 def cmd_rehearse(args: argparse.Namespace) -> int:
+    if args.monte_carlo is not None:
+        from pvt_app.tasks.montecarlo import cmd_monte_carlo
+
+        return cmd_monte_carlo(args)
     from pvt_app.optwind.plan import load_plan
     from pvt_app.optwind.value import score_plan
     from pvt_app.rehearsal import build_timeline
@@ -535,6 +539,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
     sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")
     sp.add_argument("--start", type=int, help="the start position the plan was made from (as pvt plan --start)")
+    from pvt_app.tasks.montecarlo import add_monte_carlo_arguments
+
+    add_monte_carlo_arguments(sp)
     bt = bsub.add_parser("tui", help="key-to-update latency of the terminal app while a planner runs")
     bt.set_defaults(func=cmd_bench_tui)
     bt.add_argument("--site", default="pit-24")
