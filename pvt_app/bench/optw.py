@@ -11,11 +11,13 @@ gap_pct = 100 · (bks − score) / bks; family and overall means are over instan
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import platform
 import statistics
 import sys
-from collections.abc import Callable, Iterable
+import tempfile
+from collections.abc import Callable, Iterable, Iterator
 from datetime import date
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -32,6 +34,7 @@ from pvt_app.bench.optw_files import (
 from pvt_app.errors import InputError, PlanError
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.value import score_plan
+from pvt_app.tasks.runner import ResultStore, RunnerOptions, Task, add_runner_arguments, run_tasks, task_key
 
 Progress = Callable[[str], None]
 
@@ -137,10 +140,12 @@ def family_summary(rows: list[dict[str, Any]], peers: tuple[str, ...]) -> dict[s
 
 
 def bench_optw(root: str | Path, planner_spec: str, time_limit_s: float, only: Iterable[str] | None = None,
-               seeds: Iterable[int] = (0,), peers: Iterable[str] = (), progress: Progress | None = None
-               ) -> dict[str, Any]:
+               seeds: Iterable[int] = (0,), peers: Iterable[str] = (), progress: Progress | None = None,
+               runner: RunnerOptions | None = None, store: Path | None = None) -> dict[str, Any]:
     """Run `planner_spec` (and `peers`, side by side) on every selected benchmark instance
-    under `root` with `time_limit_s` seconds each; see the module docstring for the rules."""
+    under `root` with `time_limit_s` seconds each; see the module docstring for the rules.
+    Each instance is one task on the task runner (`runner`); finished ones are kept in
+    `store` (a folder) when given, so a rerun resumes. `progress`: None is quiet."""
     from pvt_app.bench.peers import check_peers
     from pvt_app.planning.run import parse_spec
 
@@ -153,14 +158,15 @@ def bench_optw(root: str | Path, planner_spec: str, time_limit_s: float, only: I
     check_peers(peers)
     files = select_files(root, only)
     bks, ils = read_bks(root), read_ils_reference(root)
-    rows = []
+    tasks = []
     for turn, (family, path) in enumerate(files):
         inst = read_instance(path)
         name = inst.spec.name
-        rows.append(bench_instance(inst, family, planner_spec, time_limit_s, seeds, peers,
-                                   bks.get(name), ils.get(name), turn))
-        if progress:
-            progress(_progress_line(turn + 1, len(files), rows[-1], peers))
+        args = (inst, family, planner_spec, time_limit_s, seeds, peers, bks.get(name), ils.get(name), turn)
+        tasks.append(Task(task_key("optw", inst.hash, *args[1:]), bench_instance, args, name))
+    with _task_store(store) as kept:
+        rows = run_tasks(tasks, kept, runner or RunnerOptions(quiet=progress is None), "optw bench",
+                         describe=lambda row: _progress_line(row, peers))
     return {
         "instances": rows,
         "mean_gap_pct": _mean(r["gap_pct"] for r in rows),
@@ -173,10 +179,19 @@ def bench_optw(root: str | Path, planner_spec: str, time_limit_s: float, only: I
     }
 
 
-def _progress_line(k: int, n: int, row: dict[str, Any], peers: tuple[str, ...]) -> str:
+@contextlib.contextmanager
+def _task_store(folder: Path | None) -> Iterator[ResultStore]:
+    if folder is not None:
+        yield ResultStore(folder)
+        return
+    with tempfile.TemporaryDirectory(prefix="pvt-optw-") as tmp:
+        yield ResultStore(tmp)
+
+
+def _progress_line(row: dict[str, Any], peers: tuple[str, ...]) -> str:
     parts = [f"{row['planner']} {row['score']:g}"] + [f"{p} {row['peers'][p]['score']:g}" for p in peers]
     bks = "" if row["bks"] is None else f" (bks {row['bks']:g})"
-    return f"[{k}/{n}] {row['name']}: {', '.join(parts)}{bks}"
+    return f"{row['name']}: {', '.join(parts)}{bks}"
 
 
 def _version(package: str) -> str | None:
@@ -294,7 +309,9 @@ def add_bench_optw_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seeds", type=_seeds, default=[0], help="comma-separated seeds; medians are reported")
     parser.add_argument("--peers", type=_csv, default=[], help="peer solvers run side by side: pyvrp,ortools")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
-    parser.add_argument("-o", "--output", help="also write the JSON to this file")
+    parser.add_argument("-o", "--output", help="also write the JSON to this file (finished instances are kept "
+                        "beside it in OUTPUT.tasks/, and a rerun resumes from them)")
+    add_runner_arguments(parser)
 
 
 def cmd_bench_optw(args: argparse.Namespace) -> int:
@@ -303,7 +320,10 @@ def cmd_bench_optw(args: argparse.Namespace) -> int:
     root = locate_optw(args.root) if args.root is None else Path(args.root)
     if root is None:
         raise InputError(None, "ROOT", f"give the optw benchmark folder, or set ${OPTW_DIR_ENV}")
-    result = bench_optw(root, args.planner, args.time_limit, only=args.only, seeds=args.seeds,
-                        peers=args.peers, progress=lambda line: print(line, file=sys.stderr, flush=True))
+    runner = RunnerOptions.from_args(args)
+    store = Path(f"{args.output}.tasks") if args.output else None
+    result = bench_optw(root, args.planner, args.time_limit, only=args.only, seeds=args.seeds, peers=args.peers,
+                        progress=None if args.json else (lambda line: print(line, file=sys.stderr, flush=True)),
+                        runner=runner, store=store)
     emit_result(result, lambda: bench_optw_text(result), as_json=args.json, output=args.output)
     return 0

@@ -203,10 +203,12 @@ class Interrupted(SystemExit):
     """Ctrl-C during a fan-out: the cluster is stopped, finished results are kept."""
 
 
-def run_tasks(tasks: Sequence[Task], store: ResultStore, options: RunnerOptions, what: str) -> list[dict[str, Any]]:
+def run_tasks(tasks: Sequence[Task], store: ResultStore, options: RunnerOptions, what: str,
+              describe: Callable[[dict[str, Any]], str] | None = None) -> list[dict[str, Any]]:
     """Results of `tasks` in order: from the store where done, else computed on the cluster
-    and stored as each finishes. A task that raises stops the run (its error is raised
-    here); results finished before it stay in the store."""
+    and stored as each finishes (`describe(result)` names it in the progress line, else the
+    task's label). A task that raises stops the run (its error is raised here); results
+    finished before it stay in the store."""
     results: dict[str, dict[str, Any]] = {}
     for t in tasks:
         found = store.get(t.key)
@@ -216,7 +218,7 @@ def run_tasks(tasks: Sequence[Task], store: ResultStore, options: RunnerOptions,
     progress = Progress(what, len({t.key for t in tasks}), len(results), options.quiet)
     if todo:
         try:
-            _compute(todo, store, options, results, progress)
+            _compute(todo, store, options, results, progress, describe)
         except KeyboardInterrupt:
             print(f"{what}: interrupted with {progress.done}/{progress.total} done; finished results are kept "
                   f"in {store.root} and a rerun resumes from them", file=sys.stderr)
@@ -225,7 +227,7 @@ def run_tasks(tasks: Sequence[Task], store: ResultStore, options: RunnerOptions,
 
 
 def _compute(todo: list[Task], store: ResultStore, options: RunnerOptions, results: dict[str, dict[str, Any]],
-             progress: Progress) -> None:
+             progress: Progress, describe: Callable[[dict[str, Any]], str] | None) -> None:
     from distributed import as_completed
 
     labels = {t.key: t.label for t in todo}
@@ -236,6 +238,6 @@ def _compute(todo: list[Task], store: ResultStore, options: RunnerOptions, resul
                 result = future.result()  # a task's own error is raised here, with its message
                 store.put(future.key, result)
                 results[future.key] = result
-                progress.advance(labels.get(future.key, ""))
+                progress.advance(describe(result) if describe else labels.get(future.key, ""))
         finally:
             client.cancel([f for f in futures if not f.done()])
