@@ -97,10 +97,12 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 def cmd_experiment(args: argparse.Namespace) -> int:
     from pvt_app.recon.experiment import experiment_text, planned_vs_random
+    from pvt_app.tasks.runner import RunnerOptions
 
     result = planned_vs_random(args.site, trials=args.trials, seed=args.seed, planner=args.planner,
                                pixels=args.pixels, workdir=args.workdir, max_features=args.max_features,
-                               tau_m=args.tau, progress=None if args.json else lambda m: print(m, file=sys.stderr))
+                               tau_m=args.tau, progress=None if args.json else lambda m: print(m, file=sys.stderr),
+                               runner=RunnerOptions.from_args(args))
     emit_result(result, lambda: experiment_text(result), as_json=args.json, output=args.output, announce=False)
     return 0
 
@@ -160,9 +162,13 @@ def add_recon_commands(add: AddCommand, bench: argparse._SubParsersAction) -> No
     sp.add_argument("--max-features", type=int, default=4096)
     sp.add_argument("--tau", type=float, help="3D resolution τ (m); a face is reconstructed when half its truth "
                     "surface is within 2τ of a model point (default: see docs/experiments.md)")
-    sp.add_argument("--workdir", help="keep runs and models here (default a temporary folder)")
+    sp.add_argument("--workdir", help="keep runs and models here (default a temporary folder); finished "
+                    "reconstructions are kept in WORKDIR/tasks and a rerun resumes from them")
     sp.add_argument("--json", action="store_true")
     sp.add_argument("-o", "--output", help="also write the JSON here")
+    from pvt_app.tasks.runner import add_runner_arguments
+
+    add_runner_arguments(sp)
 
     bp = bench.add_parser("recon", help="reconstruction time for N images of a simulated run")
     bp.set_defaults(func=cmd_bench_recon)

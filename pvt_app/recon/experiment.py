@@ -45,6 +45,7 @@ from pvt_app.recon.faces import assign_to_faces, default_band_m, near_face
 from pvt_app.recon.metrics import distances_to_points, f_score
 from pvt_app.recon.plyio import read_points_ply
 from pvt_app.recon.refine import refine_onto_truth
+from pvt_app.tasks.runner import ResultStore, RunnerOptions, Task, run_tasks, task_key
 
 Progress = Callable[[str], None] | None
 #: ICP reach for the refined score, in τ: takes out misplacements of a few τ, no more.
@@ -172,8 +173,47 @@ def _seen_and_lit(rays: Any, samples: np.ndarray, normals: np.ndarray, view: Any
 def _reconstruct_pair(run_dir: Path, images: list[str], out: Path, max_features: int) -> dict[str, Any]:
     from pvt_recon_colmap.pipeline import reconstruct_run
 
+    # One thread: each reconstruction is one task on the runner, and the runner's workers
+    # are one core each.
     return reconstruct_run(run_dir, out, route="sfm", images=images, max_features=max_features,
-                           also_known_poses=True)
+                           also_known_poses=True, num_threads=1)
+
+
+_SCORERS: dict[tuple[str, float], FaceScorer] = {}
+
+
+def pair_task(run_dir: str, images: list[str], model_dir: str, max_features: int, truth: str, faces: Any,
+              tau_m: float, face: int, views: list[Any], intrinsics: Any) -> dict[str, Any]:
+    """One pair on the task runner: reconstruct `images` of the run into `model_dir`, score
+    `face` (and what the pictures offered of it). The scorer is built once per worker."""
+    scorer = _SCORERS.get((truth, tau_m))
+    if scorer is None:
+        scorer = _SCORERS[(truth, tau_m)] = FaceScorer(Path(truth), faces, tau_m)
+    out = Path(model_dir)
+    outcome = _outcome(_reconstruct_pair(Path(run_dir), images, out, max_features), scorer, out, face)
+    outcome["observable"] = scorer.observable(face, views, intrinsics)
+    return outcome
+
+
+def whole_task(run_dir: str, images: list[str], model_dir: str, max_features: int, truth: str, faces: Any,
+               tau_m: float, targets: list[int]) -> dict[str, Any]:
+    """The whole planned trajectory reconstructed together, each target face scored."""
+    scorer = FaceScorer(Path(truth), faces, tau_m)
+    out = Path(model_dir)
+    recon = _reconstruct_pair(Path(run_dir), images, out, max_features)
+    points = read_points_ply(out / "points.ply") if recon["registered_images"] >= 2 else np.zeros((0, 3))
+    return {"registered_images": recon["registered_images"], "input_images": recon["input_images"],
+            "points": recon["points"], "faces": {str(face): scorer.score(points, face) for face in targets}}
+
+
+def _files_hash(run_dir: Path, images: list[str]) -> str:
+    """What a reconstruction's result depends on in the run: the pictures and the truth."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for name in [*images, "truth.ply"]:
+        h.update(name.encode() + hashlib.sha256((run_dir / name).read_bytes()).digest())
+    return h.hexdigest()
 
 
 def _outcome(recon: dict[str, Any], scorer: FaceScorer, model_dir: Path, face: int) -> dict[str, Any]:
@@ -223,18 +263,26 @@ def render_random_views(world: Any, inst: Any, plan: Any, score: Any, seed: int,
 
 def planned_vs_random(site: str, trials: int = 10, seed: int = 1, planner: str = "tointrep",
                       pixels: str | None = None, workdir: str | None = None, max_features: int = 4096,
-                      tau_m: float | None = None, progress: Progress = None) -> dict[str, Any]:
+                      tau_m: float | None = None, progress: Progress = None,
+                      runner: RunnerOptions | None = None) -> dict[str, Any]:
     """Run the experiment; see the module docstring. Returns the JSON of
-    `pvt experiment planned-vs-random`."""
+    `pvt experiment planned-vs-random`. The reconstructions (one per pair, and the whole
+    trajectory) are tasks on the task runner (`runner`; default a local cluster); with a
+    `workdir`, finished ones are kept in `workdir/tasks` and a rerun resumes. Workers read
+    the pictures from the work folder: a remote cluster needs it on a shared filesystem."""
     started = time.perf_counter()
+    runner = runner or RunnerOptions(quiet=progress is None)
     if workdir is None:
         with tempfile.TemporaryDirectory(prefix="pvt-experiment-") as tmp:
-            return _experiment(site, trials, seed, planner, pixels, Path(tmp), max_features, tau_m, progress, started)
-    return _experiment(site, trials, seed, planner, pixels, Path(workdir), max_features, tau_m, progress, started)
+            return _experiment(site, trials, seed, planner, pixels, Path(tmp), max_features, tau_m, progress,
+                               started, runner)
+    return _experiment(site, trials, seed, planner, pixels, Path(workdir), max_features, tau_m, progress, started,
+                       runner)
 
 
 def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | None, work: Path,
-                max_features: int, tau_m: float | None, progress: Progress, started: float) -> dict[str, Any]:
+                max_features: int, tau_m: float | None, progress: Progress, started: float,
+                runner: RunnerOptions) -> dict[str, Any]:
     from pvt_app.fileio import write_json_atomic
     from pvt_app.optwind.plan import plan_to_dict
     from pvt_app.planning.run import run_planner
@@ -256,14 +304,13 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
                         "as a valid stereo pair, so there is nothing to compare; check the site's relative view "
                         "limits against its positions (`pvt world` reports the achievable value)")
     say(f"planned with {result.label}: value {result.score.value_pct:.1f} %; simulating")
-    simulate(plan_path, site, work / "planned", seed=seed, pixels=size, overwrite=True)
+    simulate(plan_path, site, work / "planned", seed=seed, pixels=size, overwrite=True, options={"workers": 1})
     run = load_run(work / "planned")
     pairs = planned_pairs(result.score)
     stops = result.score.stops
     ranges = [float(world.range[stops[k].position, face]) for face, ks in pairs.items() for k in ks]
     image_of = {(c.stop, c.face): c.image for c in run.captures}
     tau = tau_m or default_tau(world, ranges, run.intrinsics()[0])
-    scorer = FaceScorer(run.truth, world.faces, tau)
     rng = np.random.default_rng(seed)
     draws = {}
     for face in sorted(pairs):
@@ -272,36 +319,40 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
     flat = [(face, t, pos) for face in sorted(draws) for pair in draws[face] for (t, pos) in pair]
     random_names = render_random_views(world, inst, result.plan, result.score, seed, size, flat,
                                        work / "random", progress)
-    planned_capture = {c.image: c for c in run.captures}
-    random_capture = {c.image: c for c in load_run(work / "random").captures}
+    captures = {"planned": {c.image: c for c in run.captures},
+                "random": {c.image: c for c in load_run(work / "random").captures}}
     intrinsics = run.intrinsics()
-    rows: list[dict[str, Any]] = []
+    common = (max_features, str(run.truth), world.faces, tau)
+
+    def pair(kind: str, face: int, names: list[str], model: str) -> Task:
+        run_dir = run.root if kind == "planned" else work / "random"
+        args = (str(run_dir), names, str(work / "models" / model), *common, face,
+                [captures[kind][n] for n in names], intrinsics)
+        return Task(task_key("pair", _files_hash(run_dir, names), model, max_features, tau, face), pair_task, args,
+                    f"face {face} {model}")
+
+    planned_tasks: dict[int, tuple[list[str], Task]] = {}
+    random_tasks: dict[int, list[Task]] = {}
     for i, face in enumerate(sorted(pairs)):
         names = [image_of[(k, face)] for k in pairs[face] if (k, face) in image_of]
         if len(names) < 2:  # the rover lost one of the planned pictures: no planned pair to test
             continue
-        model_dir = work / "models" / f"planned_f{face:03d}"
-        planned = _outcome(_reconstruct_pair(run.root, names, model_dir, max_features), scorer, model_dir, face)
-        planned["observable"] = scorer.observable(face, [planned_capture[n] for n in names], intrinsics)
-        say(f"face {face} planned: sfm {planned['sfm']}, coverage {planned['coverage']:.2f}")
-        randoms = []
-        for trial in range(trials):
-            k = 2 * (i * trials + trial)
-            model_dir = work / "models" / f"random_f{face:03d}_t{trial:02d}"
-            outcome = _outcome(_reconstruct_pair(work / "random", random_names[k:k + 2], model_dir, max_features),
-                               scorer, model_dir, face)
-            outcome["observable"] = scorer.observable(face, [random_capture[n] for n in random_names[k:k + 2]],
-                                                      intrinsics)
-            (t1, p1), (t2, p2) = draws[face][trial]
-            randoms.append({"trial": trial, "nodes": [[t1, p1], [t2, p2]], **outcome})
-            say(f"face {face} random {trial}: sfm {outcome['sfm']}, coverage {outcome['coverage']:.2f}")
-        rows.append({"face": face, "planned_views": names, "planned": planned, "random": randoms})
-    whole_dir = work / "models" / "whole"
-    whole_recon = _reconstruct_pair(run.root, [c.image for c in run.captures], whole_dir, max_features)
-    whole_points = read_points_ply(whole_dir / "points.ply") if whole_recon["registered_images"] >= 2 else np.zeros((0, 3))
-    whole = {"registered_images": whole_recon["registered_images"], "input_images": whole_recon["input_images"],
-             "points": whole_recon["points"],
-             "faces": {str(face): scorer.score(whole_points, face) for face in sorted(pairs)}}
+        planned_tasks[face] = (names, pair("planned", face, names, f"planned_f{face:03d}"))
+        random_tasks[face] = [pair("random", face, random_names[2 * (i * trials + t):2 * (i * trials + t) + 2],
+                                   f"random_f{face:03d}_t{t:02d}") for t in range(trials)]
+    everything = [c.image for c in run.captures]
+    whole_task_ = Task(task_key("whole", _files_hash(run.root, everything), max_features, tau, sorted(pairs)),
+                       whole_task, (str(run.root), everything, str(work / "models" / "whole"), *common, sorted(pairs)),
+                       "whole trajectory")
+    tasks = [whole_task_, *(t for _, t in planned_tasks.values()), *(t for ts in random_tasks.values() for t in ts)]
+    say(f"reconstructing {len(tasks)} models on the task runner")
+    done = dict(zip((t.key for t in tasks), run_tasks(tasks, ResultStore(work / "tasks"), runner, "experiment")))
+    rows: list[dict[str, Any]] = []
+    for face, (names, task) in planned_tasks.items():
+        randoms = [{"trial": trial, "nodes": [list(n) for n in draws[face][trial]], **done[t.key]}
+                   for trial, t in enumerate(random_tasks[face])]
+        rows.append({"face": face, "planned_views": names, "planned": done[task.key], "random": randoms})
+    whole = done[whole_task_.key]
     return {
         "site": site, "planner": result.label, "trials": trials, "seed": seed, "tau_m": tau,
         "criterion": (f"reconstructed: >= 50% of the face's truth surface within 2*tau = {2 * tau:.4g} m of a model "

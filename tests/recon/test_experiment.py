@@ -95,3 +95,10 @@ def test_the_experiment_json_has_the_issue_fields_and_adds_up(tmp_path):
     row = result["faces"][0]
     assert len(row["planned_views"]) == 2 and len(row["random"]) == 1
     assert (tmp_path / "planned" / "run.json").is_file() and (tmp_path / "models" / "whole" / "recon.json").is_file()
+    # Every reconstruction was a task on the runner, its result kept; a rerun of the same
+    # experiment in the same folder recomputes none of them and gives the same numbers.
+    written = (tmp_path / "tasks" / "written.jsonl").read_text().splitlines()
+    assert len(written) == 1 + 2 * targeted  # the whole trajectory, and each face's planned and random pair
+    again = planned_vs_random("simple-pit", trials=1, seed=1, pixels="160x120", workdir=tmp_path)
+    assert (tmp_path / "tasks" / "written.jsonl").read_text().splitlines() == written
+    assert {k: v for k, v in again.items() if k != "seconds"} == {k: v for k, v in result.items() if k != "seconds"}
