@@ -613,7 +613,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--pixels", help="WIDTHxHEIGHT instead of the site camera's (same fields of view)")
     sp.add_argument("--truth", help="a truth mesh file (site metres) instead of the generated terrain")
     sp.add_argument("--fault", help="inject a fault: drive@K or image@K (K a 0-based stop index)")
-    sp.add_argument("--workers", type=int, help="render processes (default 2)")
+    sp.add_argument("--workers", type=int, help="render the pictures as tasks on a local Dask cluster of N "
+                    "workers, or on $PVT_DASK_SCHEDULER's (default 1: here, one by one)")
     sp.add_argument("--driver", default="sim", help="rover driver (default sim)")
     sp.add_argument("--option", action="append", metavar="NAME=VALUE",
                     help="a driver option (repeatable), e.g. detail=0.5 or ambient=0.02")

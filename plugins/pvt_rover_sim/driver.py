@@ -53,9 +53,9 @@ class SimRover:
     description = "Simulated rover: ray-traced pictures of a rough, textured truth terrain (embree)."
     options = (
         Option("truth", str, "", "a truth mesh file (site metres) instead of the generated terrain"),
-        Option("workers", int, 2, "render workers (1 = serial)", minimum=1, maximum=64),
-        Option("backend", str, "thread", "how workers run: threads sharing one scene, or processes",
-               choices=("thread", "process")),
+        Option("workers", int, 1, "render the run's pictures as tasks on a local Dask cluster of this many "
+               "workers (or the cluster at $PVT_DASK_SCHEDULER); 1 renders them here, one by one",
+               minimum=1, maximum=64),
         Option("fault", str, "", "inject a fault: drive@K (the drive to stop K fails) or image@K "
                "(the first picture at stop K is lost)"),
         Option("detail", float, 1.0, "truth mesh resolution relative to the default (edge = feature size / 150 / detail)",
@@ -94,8 +94,9 @@ class SimDriver:
         opts = mission.options
         shading = Shading(ambient=float(opts.get("ambient", 0.04)), noise_dn=float(opts.get("noise_dn", 1.5)),
                           smooth_normals=bool(opts.get("smooth", False)))
-        self.renderer = Renderer(self.truth, shading, workers=int(opts.get("workers", 2)),
-                                 backend=str(opts.get("backend", "thread")))
+        self.shading = shading
+        self.workers = int(opts.get("workers", 1))
+        self._renderer: Renderer | None = None
         self.service_s = float(mission.instance.rover.service_s)
         self.v_eff = float(mission.instance.v_eff)
         self.clock = 0.0
@@ -105,6 +106,37 @@ class SimDriver:
         self.last_fault: Fault | None = None
         self.lost_at: set[int] = set()
         self._write_truth(Path(mission.run_dir))
+        self.tasks: Any = None
+        self.prefetched: dict[tuple[int, int], list[tuple[float, Any]]] = {}
+        if self.workers > 1:
+            self._render_on_runner()
+
+    def _render_on_runner(self) -> None:
+        """Every planned picture submitted at once as a task on the task runner (DESIGN
+        §12); `capture` takes its picture when the rover gets there. A picture taken at
+        another time than planned is rendered here instead."""
+        import os
+
+        from pvt_app.rover.execute import planned_stops
+        from pvt_app.tasks.runner import SCHEDULER_ENV, RunnerOptions, TaskSession
+        from pvt_rover_sim.render import render_task
+
+        self.tasks = TaskSession(RunnerOptions(os.environ.get(SCHEDULER_ENV), self.workers, quiet=True))
+        truth = self.tasks.share(self.truth)
+        for stop in planned_stops(self.mission):
+            for view in stop.views:
+                t = view.not_before_s
+                future = self.tasks.submit(render_task, truth, self.shading, self.mission.camera,
+                                           np.array(view.camera_center), look_at(view.camera_center, view.target),
+                                           self._sun(t), self._noise_seed(view))
+                self.prefetched.setdefault((view.stop, view.face), []).append((t, future))
+
+    @property
+    def renderer(self) -> Renderer:
+        """The renderer of this process, built on first use."""
+        if self._renderer is None:
+            self._renderer = Renderer(self.truth, self.shading)
+        return self._renderer
 
     def _write_truth(self, run_dir: Path) -> None:
         from pvt_app.fileio import write_bytes_atomic
@@ -124,8 +156,8 @@ class SimDriver:
             "truth_spec": None if spec is None else spec.__dict__,
             "truth_triangles": self.truth.n_triangles, "truth_stats": self.truth.stats,
             "sun_at": "exact capture time (the site's sun model)",
-            "render": {"workers": self.renderer.workers, "backend": self.renderer.backend,
-                       **self.renderer.shading.__dict__},
+            "render": {"workers": self.workers, "on": "task runner" if self.workers > 1 else "this process",
+                       **self.shading.__dict__},
         }
 
     # --- RoverDriver -------------------------------------------------------------------
@@ -149,18 +181,33 @@ class SimDriver:
             self._fail(Fault("image", view.stop, f"image of face {view.face} lost (injected)", view.face))
         sun = self._sun(t)
         r = look_at(view.camera_center, view.target)
-        noise_seed = int(np.random.SeedSequence([self.mission.seed, view.stop, view.face]).generate_state(1)[0])
-        picture = self.renderer.render(self.mission.camera, np.array(view.camera_center), r, sun, noise_seed)
+        image = self._prefetched(view, t)
+        if image is None:
+            image = self.renderer.render(self.mission.camera, np.array(view.camera_center), r, sun,
+                                         self._noise_seed(view)).image
         self.images += 1
         self.state = "ready"
-        return Capture(view.stop, view.position, view.face, t, vec3(view.camera_center), mat3(r),
-                       picture.image, vec3(sun))
+        return Capture(view.stop, view.position, view.face, t, vec3(view.camera_center), mat3(r), image, vec3(sun))
+
+    def _noise_seed(self, view: View) -> int:
+        return int(np.random.SeedSequence([self.mission.seed, view.stop, view.face]).generate_state(1)[0])
+
+    def _prefetched(self, view: View, t: float) -> np.ndarray | None:
+        """The picture rendered on the task runner for this view at this time, if any."""
+        queue = self.prefetched.get((view.stop, view.face))
+        if not queue or abs(queue[0][0] - t) > 1e-9:
+            return None
+        return np.asarray(queue.pop(0)[1].result())
 
     def status(self) -> DriverStatus:
         return DriverStatus(self.state, self.clock, self.position, self.images, self.last_fault)
 
     def close(self) -> None:
-        self.renderer.close()
+        if self.tasks is not None:
+            self.tasks.close()
+            self.tasks = None
+        if self._renderer is not None:
+            self._renderer.close()
         if self.state != "faulted":
             self.state = "closed"
 

@@ -133,6 +133,22 @@ def _interpolate(corners: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarra
     return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
 
 
+_TASK_RENDERERS: list[tuple[TruthTerrain, Shading, Renderer]] = []
+TASK_SCENES_KEPT = 2  # scenes a worker keeps (a long-lived worker serves run after run)
+
+
+def render_task(truth: TruthTerrain, shading: Shading, camera: PinholeCamera, center: np.ndarray,
+                r_cam_to_world: np.ndarray, sun: np.ndarray, noise_seed: int) -> np.ndarray:
+    """One picture of a run as a task on the task runner: its image, uint8 [H, W]. The truth
+    arrives once per worker (shared), and its scene is built once per worker."""
+    renderer = next((r for t, s, r in _TASK_RENDERERS if t is truth and s == shading), None)
+    if renderer is None:
+        renderer = Renderer(truth, shading)
+        _TASK_RENDERERS.append((truth, shading, renderer))
+        del _TASK_RENDERERS[:-TASK_SCENES_KEPT]
+    return renderer.render(camera, center, r_cam_to_world, sun, noise_seed).image
+
+
 BACKENDS = ("thread", "process")
 _WORKER_SCENE: Scene | None = None
 

@@ -140,7 +140,7 @@ def _clock(seconds: float) -> str:
     return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
 
 
-def pinned(fn: Callable[..., dict[str, Any]], *args: Any) -> dict[str, Any]:
+def pinned(fn: Callable[..., Any], *args: Any) -> Any:
     """Run `fn(*args)` in a worker with the numeric libraries held to one thread."""
     pin_threads()
     return fn(*args)
@@ -197,6 +197,26 @@ def _worker_environment() -> Iterator[None]:
 
     with dask.config.set({"distributed.nanny.pre-spawn-environ": {**ONE_THREAD_ENV, "MALLOC_TRIM_THRESHOLD_": 65536}}):
         yield
+
+
+class TaskSession:
+    """A client held open across a run, for tasks whose results come back in memory (the
+    pictures of a simulated run) rather than into a result store."""
+
+    def __init__(self, options: RunnerOptions) -> None:
+        self._stack = contextlib.ExitStack()
+        self.client = self._stack.enter_context(dask_client(options))
+
+    def share(self, value: Any) -> Any:
+        """`value` sent once to every worker; pass what this returns to `submit`."""
+        return self.client.scatter(value, broadcast=True, hash=False)
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Any:
+        """A future of `fn(*args)`, run pinned to one thread."""
+        return self.client.submit(pinned, fn, *args, pure=False)
+
+    def close(self) -> None:
+        self._stack.close()
 
 
 class Interrupted(SystemExit):

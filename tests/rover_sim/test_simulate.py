@@ -13,6 +13,7 @@ from pvt_app.cli import main
 from pvt_app.optwind.plan import load_plan, plan_to_dict
 from pvt_app.optwind.value import score_plan
 from pvt_app.planning.run import run_planner
+from pvt_app.recon.runfile import load_run
 from pvt_app.rover.runlog import pose_from_colmap, read_colmap_camera, read_colmap_images, read_run
 from pvt_app.site import load_site
 from pvt_app.world import build_world
@@ -198,3 +199,23 @@ def test_the_sim_driver_follows_the_protocols(pit, tmp_path: Path) -> None:  # t
         assert fault.value.fault.kind == "drive" and driver.status().state == "faulted"
     finally:
         driver.close()
+
+
+def test_pictures_rendered_on_the_task_runner_are_the_pictures_rendered_here(pit, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """`workers` > 1 renders the run's pictures as tasks on a local Dask cluster: the same
+    pictures, bit for bit, as rendering them one by one in the driver's process."""
+    from pvt_app.rover.execute import simulate
+
+    _, _, plan_path = pit
+    runs = {}
+    for workers in (1, 2):
+        out = tmp_path / f"w{workers}"
+        outcome = simulate(plan_path, "simple-pit", out, seed=3, pixels=(48, 36), overwrite=True,
+                           options={"workers": workers, "detail": 0.25})
+        assert outcome.status == "complete"
+        runs[workers] = load_run(out)
+    assert json.loads((tmp_path / "w2" / "run.json").read_text())["render"]["on"] == "task runner"
+    one, two = runs[1].captures, runs[2].captures
+    assert [c.image for c in one] == [c.image for c in two] and len(one) > 2
+    for a, b in zip(one, two):
+        assert np.array_equal(np.asarray(Image.open(runs[1].root / a.image)), np.asarray(Image.open(runs[2].root / b.image)))
