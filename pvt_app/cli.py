@@ -293,6 +293,13 @@ def cmd_report(args: argparse.Namespace) -> int:
     from pvt_app.optwind.plan import load_plan
     from pvt_app.report import write_report
 
+    if args.sweep:
+        from pvt_app.report.sweep import cmd_report_sweep
+
+        return cmd_report_sweep(args)
+    if not args.plan:
+        raise InputError(None, "PLAN", "expected a plan file (or --sweep DIR)")
+
     world, inst = _site_world(args)
     path = write_report(world, inst, load_plan(args.plan, inst), args.output)
     print(f"wrote {path} (figures beside it)")
@@ -559,7 +566,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--start", type=int, help="the start position the plan was made from (as pvt plan --start)")
 
     sp = add("report", cmd_report, "write a Markdown report of a plan, with PNG figures")
-    sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
+    sp.add_argument("plan", nargs="?", help="plan JSON (pvt-plan/1)")
+    sp.add_argument("--sweep", metavar="DIR", help="instead of a plan: a sweep's folder (pvt sweep -o DIR)")
     sp.add_argument("--site", default=DEFAULT_SITE, help=f"the plan's site, file or built-in name (default {DEFAULT_SITE})")
     sp.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for report.md and its figures")
     sp.add_argument("--start", type=int, help="the start position the plan was made from (as pvt plan --start)")

@@ -171,7 +171,10 @@ def dask_client(options: RunnerOptions) -> Iterator[Any]:
     dashboard = _dashboard_address(options)
     with (_worker_environment(),
           LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, memory_limit="auto",
-                       host="127.0.0.1", dashboard_address=dashboard, silence_logs=logging.CRITICAL) as cluster,
+                       host="127.0.0.1", dashboard_address=dashboard, silence_logs=logging.CRITICAL,
+                       # The scheduler serves health and metrics over HTTP even without the
+                       # dashboard: on 127.0.0.1 too, at a free port.
+                       scheduler_kwargs=None if dashboard else {"dashboard_address": "127.0.0.1:0"}) as cluster,
           Client(cluster) as client):
         if dashboard and not options.quiet:
             print(f"dask dashboard: {client.dashboard_link}", file=sys.stderr)

@@ -107,3 +107,17 @@ def test_bare_key_resolves_to_the_one_nested_key(tmp_path: Path) -> None:
     assert resolve_key(data, "camera.fov_deg", tmp_path) == "camera.fov_deg"
     with pytest.raises(InputError, match="no such key"):
         resolve_key(data, "speed", tmp_path)
+
+
+def test_report_of_a_sweep_has_a_figure_per_key(swept: tuple[Path, dict], tmp_path: Path,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    out, data = swept
+    assert main(["report", "--sweep", str(out), "-o", str(tmp_path)]) == 0
+    md = (tmp_path / "sweep.md").read_text()
+    for key in ("divisions", "thresholds"):
+        assert f"![value against {key}](sweep-{key}.png)" in md
+        assert (tmp_path / f"sweep-{key}.png").read_bytes()[:4] == b"\x89PNG"
+    best = data["points"][0]
+    assert f"| {best['planner']} | {best['seed']} | {best['value_pct']:.2f} |" in md
+    assert main(["report", "--sweep", str(tmp_path), "-o", str(tmp_path / "x")]) == 2
+    assert "expected a folder written by `pvt sweep -o DIR`" in capsys.readouterr().err
