@@ -31,6 +31,7 @@ from pvt_app.errors import InputError
 from pvt_app.fileio import write_json_atomic
 
 SCHEDULER_ENV = "PVT_DASK_SCHEDULER"
+CONNECT_TIMEOUT_S = 10
 #: Thread pools of the numeric libraries a task may use: one thread each, so that a worker
 #: is one core and the cluster's size says how many cores a command takes.
 ONE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
@@ -164,7 +165,12 @@ def dask_client(options: RunnerOptions) -> Iterator[Any]:
     from distributed import Client, LocalCluster
 
     if options.scheduler:
-        with Client(options.scheduler, timeout="30s") as client:
+        try:
+            client = Client(options.scheduler, timeout=f"{CONNECT_TIMEOUT_S}s")
+        except OSError as exc:  # refused, unreachable or timed out
+            raise InputError(None, "--scheduler", f"cannot reach a Dask scheduler at {options.scheduler} "
+                             f"within {CONNECT_TIMEOUT_S} s ({type(exc).__name__})") from None
+        with client:
             yield client
         return
     workers = options.workers or os.cpu_count() or 1

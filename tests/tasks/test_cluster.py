@@ -123,3 +123,39 @@ def test_a_worker_killed_mid_sweep_costs_nothing(cluster, local_result: dict, tm
     for key in keys:
         json.loads((out / "tasks" / f"{key}.json").read_text())
     assert _without_timings(json.loads(stdout)) == _without_timings(local_result)
+
+
+def test_an_unreachable_scheduler_is_one_line_and_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    address = f"tcp://127.0.0.1:{_free_port()}"  # nothing listens there
+    assert main(["sweep", "simple-pit", "--planners", "greedy", "--scheduler", address, "-o", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert err.startswith(f"pvt: error: --scheduler: cannot reach a Dask scheduler at {address} within 10 s")
+
+
+def test_ctrl_c_stops_the_cluster_and_keeps_what_is_done(local_result: dict, tmp_path: Path) -> None:
+    import psutil
+
+    out = tmp_path / "interrupted"
+    argv = [str(BIN / "pvt"), *SWEEP, "--workers", "1", "-o", str(out)]
+    sweep = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    log = out / "tasks" / "written.jsonl"
+    deadline = time.monotonic() + 300
+    while not (log.exists() and log.read_text().strip()) and time.monotonic() < deadline:
+        assert sweep.poll() is None, sweep.communicate()[1].decode()
+        time.sleep(0.05)
+    workers = psutil.Process(sweep.pid).children(recursive=True)
+    assert workers  # the local cluster's worker process (and its nanny)
+    sweep.send_signal(signal.SIGINT)
+    _, stderr = sweep.communicate(timeout=120)
+    assert sweep.returncode == 130, stderr.decode()
+    assert "finished results are kept" in stderr.decode() and "Traceback" not in stderr.decode()
+    _, alive = psutil.wait_procs(workers, timeout=30)
+    assert not alive  # the cluster went with the command
+    kept = [json.loads(line)["key"] for line in log.read_text().splitlines()]
+    assert 0 < len(kept) < 12
+    resumed = subprocess.run(argv, capture_output=True, timeout=600)
+    assert resumed.returncode == 0, resumed.stderr.decode()
+    keys = [json.loads(line)["key"] for line in log.read_text().splitlines()]
+    assert keys[:len(kept)] == kept and len(keys) == len(set(keys)) == 12  # only the rest was computed
+    assert _without_timings(json.loads(resumed.stdout)) == _without_timings(local_result)
