@@ -37,13 +37,12 @@ def time_batch(renderer: Any, camera: PinholeCamera, views: list) -> float:  # t
 
 def bench_render(site: str, pixels: tuple[int, int], counts: tuple[int, ...], repeat: int,
                  configs: tuple[tuple[str, int], ...], seed: int = 0) -> dict[str, Any]:
-    from pvt_app.site import load_site
-    from pvt_app.world import build_world
+    from pvt_app.world import open_world
     from pvt_rover_sim.render import Renderer
     from pvt_rover_sim.truth import TruthSpec, truth_terrain
 
-    world = build_world(load_site(site))
-    truth = truth_terrain(world.model, TruthSpec.for_model(world.model, world.positions), seed)
+    world = open_world(site).world
+    truth = truth_terrain(world.model, TruthSpec.for_model(world.model, world.positions), seed, site=world.loaded)
     camera = PinholeCamera.from_fov(tuple(world.site.camera.fov_deg), pixels)
     rows: list[dict[str, Any]] = []
     for backend, workers in configs:
@@ -96,3 +95,19 @@ def parse_configs(text: str) -> tuple[tuple[str, int], ...]:
             raise InputError(None, "--configs", f"expected BACKEND:WORKERS with serial, thread or process, got {item!r}")
         out.append(("thread" if backend == "serial" else backend, 1 if backend == "serial" else int(workers)))
     return tuple(out)
+
+
+def cmd_bench_render(args: argparse.Namespace) -> int:
+    from pvt_app.commands.common import emit
+    from pvt_app.errors import InputError
+    from pvt_app.rover.execute import parse_pixels
+
+    try:
+        counts = tuple(int(x) for x in args.images.split(","))
+    except ValueError:
+        raise InputError(None, "--images", f"expected batch sizes such as 16,32, got {args.images!r}") from None
+    pixels = parse_pixels(args.pixels)
+    assert pixels is not None
+    result = bench_render(args.site, pixels, counts, args.repeat, parse_configs(args.configs))
+    emit(args, result, bench_render_text(result))
+    return 0

@@ -15,7 +15,6 @@ import contextlib
 import os
 import platform
 import statistics
-import sys
 import tempfile
 from collections.abc import Callable, Iterable, Iterator
 from datetime import date
@@ -26,7 +25,6 @@ from typing import Any
 from pvt_app.bench.optw_files import (
     OPTW_DIR_ENV,
     benchmark_sets,
-    locate_optw,
     read_bks,
     read_ils_reference,
     read_instance,
@@ -285,7 +283,7 @@ def _table(head: list[str], rows: list[list[str]]) -> str:
 
 
 # ---------------------------------------------------------------------------------------
-# Command line (wired into `pvt bench optw` by pvt_app/cli.py)
+# Command line (wired into `pvt bench optw` by pvt_app/commands/bench.py)
 
 
 def _csv(text: str) -> list[str]:
@@ -312,18 +310,3 @@ def add_bench_optw_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-o", "--output", help="also write the JSON to this file (finished instances are kept "
                         "beside it in OUTPUT.tasks/, and a rerun resumes from them)")
     add_runner_arguments(parser)
-
-
-def cmd_bench_optw(args: argparse.Namespace) -> int:
-    from pvt_app.output import emit_result
-
-    root = locate_optw(args.root) if args.root is None else Path(args.root)
-    if root is None:
-        raise InputError(None, "ROOT", f"give the optw benchmark folder, or set ${OPTW_DIR_ENV}")
-    runner = RunnerOptions.from_args(args)
-    store = Path(f"{args.output}.tasks") if args.output else None
-    result = bench_optw(root, args.planner, args.time_limit, only=args.only, seeds=args.seeds, peers=args.peers,
-                        progress=None if args.json else (lambda line: print(line, file=sys.stderr, flush=True)),
-                        runner=runner, store=store)
-    emit_result(result, lambda: bench_optw_text(result), as_json=args.json, output=args.output)
-    return 0

@@ -1,7 +1,8 @@
 """The experiment of thesis §7.2: for each face, its two planned views versus two views
 drawn at random from the nodes that see it, each pair reconstructed on its own.
 
-1. Plan the site (`--planner`), simulate the plan once with the simulated rover.
+1. Plan the site (`--planner`), execute the plan once with the rover driver (`--driver`,
+   default the simulated rover; it must render views off the plan and give its truth mesh).
 2. Target faces: faces the plan images twice as a valid stereo pair (a view scored
    "stereo pair"); the planned pair is that view and the face's first view.
 3. For each target face and each of `trials` trials, draw two distinct nodes (division,
@@ -34,18 +35,30 @@ from __future__ import annotations
 import tempfile
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from pvt_app.errors import PlanError
+from pvt_app.errors import InputError, PlanError
+from pvt_app.plugins import RECONSTRUCTORS, ROVER_DRIVERS
 from pvt_app.recon.faces import assign_to_faces, default_band_m, near_face
 from pvt_app.recon.metrics import distances_to_points, f_score
 from pvt_app.recon.plyio import read_points_ply
 from pvt_app.recon.refine import refine_onto_truth
+from pvt_app.rover.contract import (
+    RENDER_VIEW,
+    TRUTH_MESH,
+    RoverDriverPlugin,
+    ViewRenderer,
+    require_capabilities,
+)
 from pvt_app.tasks.runner import ResultStore, RunnerOptions, Task, run_tasks, task_key
+
+if TYPE_CHECKING:
+    from pvt_app.world.project import Project
 
 Progress = Callable[[str], None] | None
 #: ICP reach for the refined score, in τ: takes out misplacements of a few τ, no more.
@@ -170,37 +183,56 @@ def _seen_and_lit(rays: Any, samples: np.ndarray, normals: np.ndarray, view: Any
     return inside & clear & facing & ~shadowed
 
 
-def _reconstruct_pair(run_dir: Path, images: list[str], out: Path, max_features: int) -> dict[str, Any]:
-    from pvt_recon_colmap.pipeline import reconstruct_run
+@dataclass(frozen=True)
+class Backends:
+    """The project (site, world, instance, host) and the driver and reconstructor names."""
 
-    # One thread: each reconstruction is one task on the runner, and the runner's workers
-    # are one core each.
-    return reconstruct_run(run_dir, out, route="sfm", images=images, max_features=max_features,
-                           also_known_poses=True, num_threads=1)
+    project: Project
+    driver: str = "sim"
+    reconstructor: str = "colmap"
+
+    def driver_plugin(self, needs: tuple[str, ...], purpose: str) -> RoverDriverPlugin:
+        """The driver, refused in one line unless it has the capabilities `needs`."""
+        plugin = self.project.host.one(ROVER_DRIVERS, self.driver, None, "--driver")
+        require_capabilities(plugin, needs, purpose)
+        return plugin
+
+
+def _reconstruct_pair(reconstructor: str, run_dir: Path, images: list[str], out: Path,
+                      max_features: int) -> dict[str, Any]:
+    """One model from `images` of a run: SfM, and the known-pose triangulation beside it.
+    It runs in a task, so the reconstructor is found by name in this process's default host
+    (the plugins installed where the worker runs). One thread: each reconstruction is one
+    task on the runner, and the runner's workers are one core each (a reconstructor ignores
+    the options it does not use)."""
+    from pvt_app.recon.reconstruct import run_reconstructor
+
+    return run_reconstructor(reconstructor, run_dir, out, None, route="sfm", images=images,
+                             max_features=max_features, also_known_poses=True, num_threads=1)
 
 
 _SCORERS: dict[tuple[str, float], FaceScorer] = {}
 
 
-def pair_task(run_dir: str, images: list[str], model_dir: str, max_features: int, truth: str, faces: Any,
-              tau_m: float, face: int, views: list[Any], intrinsics: Any) -> dict[str, Any]:
+def pair_task(reconstructor: str, run_dir: str, images: list[str], model_dir: str, max_features: int, truth: str,
+              faces: Any, tau_m: float, face: int, views: list[Any], intrinsics: Any) -> dict[str, Any]:
     """One pair on the task runner: reconstruct `images` of the run into `model_dir`, score
     `face` (and what the pictures offered of it). The scorer is built once per worker."""
     scorer = _SCORERS.get((truth, tau_m))
     if scorer is None:
         scorer = _SCORERS[(truth, tau_m)] = FaceScorer(Path(truth), faces, tau_m)
     out = Path(model_dir)
-    outcome = _outcome(_reconstruct_pair(Path(run_dir), images, out, max_features), scorer, out, face)
+    outcome = _outcome(_reconstruct_pair(reconstructor, Path(run_dir), images, out, max_features), scorer, out, face)
     outcome["observable"] = scorer.observable(face, views, intrinsics)
     return outcome
 
 
-def whole_task(run_dir: str, images: list[str], model_dir: str, max_features: int, truth: str, faces: Any,
-               tau_m: float, targets: list[int]) -> dict[str, Any]:
+def whole_task(reconstructor: str, run_dir: str, images: list[str], model_dir: str, max_features: int, truth: str,
+               faces: Any, tau_m: float, targets: list[int]) -> dict[str, Any]:
     """The whole planned trajectory reconstructed together, each target face scored."""
     scorer = FaceScorer(Path(truth), faces, tau_m)
     out = Path(model_dir)
-    recon = _reconstruct_pair(Path(run_dir), images, out, max_features)
+    recon = _reconstruct_pair(reconstructor, Path(run_dir), images, out, max_features)
     points = read_points_ply(out / "points.ply") if recon["registered_images"] >= 2 else np.zeros((0, 3))
     return {"registered_images": recon["registered_images"], "input_images": recon["input_images"],
             "points": recon["points"], "faces": {str(face): scorer.score(points, face) for face in targets}}
@@ -223,36 +255,49 @@ def _outcome(recon: dict[str, Any], scorer: FaceScorer, model_dir: Path, face: i
     points = read_points_ply(model_dir / "points.ply") if sfm_ok else np.zeros((0, 3))
     scored = scorer.score(points, face)
     errors = [im["position_error_m"] for im in recon.get("images", [])]
-    known = read_points_ply(model_dir / "known-poses" / "points.ply")
+    known_file = model_dir / "known-poses" / "points.ply"  # a reconstructor may not write one
+    known = read_points_ply(known_file) if known_file.is_file() else np.zeros((0, 3))
     return {"sfm": sfm_ok, "registered": recon["registered_images"], "points": recon["points"],
             "max_position_error_m": max(errors) if errors else None, **scored,
             "known_poses": {"points": int(len(known)), **scorer.score(known, face)}}
 
 
-def render_random_views(world: Any, inst: Any, plan: Any, score: Any, seed: int, pixels: Any,
-                        views: list[tuple[int, int, int]], out: Path, progress: Progress) -> list[str]:
-    """Render (face, division, position) views with the simulated rover into a run
-    directory `out`; returns the image names in order."""
-    from pvt_rover_sim.driver import SimRover
+def _serial(backends: Backends) -> dict[str, Any]:
+    """The driver's `workers` option at 1, when it has one: the experiment's own tasks are
+    the reconstructions, and the rover renders in the command process."""
+    plugin = backends.project.host.one(ROVER_DRIVERS, backends.driver, None, "--driver")
+    return {"workers": 1} if any(o.name == "workers" for o in plugin.options) else {}
 
-    from pvt_app.rover.execute import site_camera, utc_at
+
+def render_random_views(backends: Backends, plan: Any, score: Any, seed: int, pixels: Any,
+                        views: list[tuple[int, int, int]], out: Path, progress: Progress,
+                        meta: dict[str, Any] | None = None) -> list[str]:
+    """Render (face, division, position) views with the driver's `render_view` into a run
+    directory `out`; returns the image names in order."""
+    from pvt_app.rover.execute import checked_options, site_camera, truth_record, utc_at
     from pvt_app.rover.runlog import RunLogWriter
     from pvt_app.rover.types import RoverMission, View, vec3
 
+    plugin = backends.driver_plugin((RENDER_VIEW,), "views off the plan")
+    world, inst = backends.project.world, backends.project.instance
     camera = site_camera(world.site, pixels)
     writer = RunLogWriter(out, overwrite=True)
-    mission = RoverMission(world, inst, plan, score, camera, seed, {"workers": 1}, writer.dir)
-    driver = SimRover().open(mission)
+    mission = RoverMission(world, inst, plan, score, camera, seed, checked_options(plugin, _serial(backends)),
+                           writer.dir)
+    driver = plugin.open(mission)
     names = []
     try:
+        if not isinstance(driver, ViewRenderer):
+            raise InputError(None, "--driver", f"rover driver {plugin.name!r} declares render_view, but its run has "
+                             "no render_view(view) method")
         writer.begin({"site": str(Path(world.loaded.path).resolve()), "plan": None, "instance_hash": inst.hash,
-                      "driver": "sim", "seed": seed, "experiment": "planned-vs-random", **driver.describe()}, camera)
+                      "driver": plugin.name, "seed": seed, "experiment": "planned-vs-random", **driver.describe(),
+                      **truth_record(driver, writer.dir), **(meta or {})}, camera)
         for k, (face, division, position) in enumerate(views):
             t = float(np.mean(world.division_bounds(division)))
             view = View(k, position, face, t, vec3(world.cameras[position]), vec3(world.faces.center[face]),
                         vec3(world.faces.normal[face]))
-            driver.clock = 0.0  # views are taken out of time order; each at its own division's centre
-            names.append(writer.capture(driver.capture(view), utc_at(world.site, t)))
+            names.append(writer.capture(driver.render_view(view), utc_at(world.site, t)))
             if progress:
                 progress(f"rendered random view {k + 1}/{len(views)}: face {face}, division {division}, position {position}")
         writer.finish("complete")
@@ -261,41 +306,43 @@ def render_random_views(world: Any, inst: Any, plan: Any, score: Any, seed: int,
     return names
 
 
-def planned_vs_random(site: str, trials: int = 10, seed: int = 1, planner: str = "tointrep",
+def planned_vs_random(project: Project, trials: int = 10, seed: int = 1, planner: str = "tointrep",
                       pixels: str | None = None, workdir: str | None = None, max_features: int = 4096,
-                      tau_m: float | None = None, progress: Progress = None,
-                      runner: RunnerOptions | None = None) -> dict[str, Any]:
-    """Run the experiment; see the module docstring. Returns the JSON of
+                      tau_m: float | None = None, progress: Progress = None, driver: str = "sim",
+                      reconstructor: str = "colmap", runner: RunnerOptions | None = None) -> dict[str, Any]:
+    """Run the experiment on an opened site with the project host's `driver` and
+    `reconstructor`; see the module docstring. Returns the JSON of
     `pvt experiment planned-vs-random`. The reconstructions (one per pair, and the whole
     trajectory) are tasks on the task runner (`runner`; default a local cluster); with a
     `workdir`, finished ones are kept in `workdir/tasks` and a rerun resumes. Workers read
-    the pictures from the work folder: a remote cluster needs it on a shared filesystem."""
+    the pictures from the work folder (a remote cluster needs it on a shared filesystem)
+    and find the reconstructor by name among the plugins installed where they run."""
     started = time.perf_counter()
     runner = runner or RunnerOptions(quiet=progress is None)
+    backends = Backends(project, driver, reconstructor)
+    backends.driver_plugin((RENDER_VIEW, TRUTH_MESH), "the planned-vs-random experiment")  # refused up front
+    project.host.one(RECONSTRUCTORS, reconstructor, None, "--reconstructor")  # an unknown name: before any work
     if workdir is None:
         with tempfile.TemporaryDirectory(prefix="pvt-experiment-") as tmp:
-            return _experiment(site, trials, seed, planner, pixels, Path(tmp), max_features, tau_m, progress,
+            return _experiment(backends, trials, seed, planner, pixels, Path(tmp), max_features, tau_m, progress,
                                started, runner)
-    return _experiment(site, trials, seed, planner, pixels, Path(workdir), max_features, tau_m, progress, started,
+    return _experiment(backends, trials, seed, planner, pixels, Path(workdir), max_features, tau_m, progress, started,
                        runner)
 
 
-def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | None, work: Path,
+def _experiment(backends: Backends, trials: int, seed: int, planner: str, pixels: str | None, work: Path,
                 max_features: int, tau_m: float | None, progress: Progress, started: float,
                 runner: RunnerOptions) -> dict[str, Any]:
-    from pvt_app.fileio import write_json_atomic
-    from pvt_app.optwind.plan import plan_to_dict
+    from pvt_app.files.atomic import write_json_atomic
+    from pvt_app.optwind.plan import load_plan, plan_to_dict
     from pvt_app.planning.run import run_planner
     from pvt_app.recon.runfile import load_run
     from pvt_app.rover.execute import parse_pixels, simulate
-    from pvt_app.site import load_site
-    from pvt_app.world import build_world
-    from pvt_app.world.instance import world_instance
 
     say = progress or (lambda _m: None)
-    world = build_world(load_site(site))
-    inst = world_instance(world)
-    result = run_planner(planner, inst, seed=seed, time_limit_s=60)
+    project = backends.project
+    site, world, inst = project.name, project.world, project.instance
+    result = run_planner(planner, inst, seed=seed, time_limit_s=60, host=project.host)
     plan_path = work / "plan.json"
     write_json_atomic(plan_path, plan_to_dict(result.plan, result.instance))
     size = parse_pixels(pixels)
@@ -304,7 +351,8 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
                         "as a valid stereo pair, so there is nothing to compare; check the site's relative view "
                         "limits against its positions (`pvt world` reports the achievable value)")
     say(f"planned with {result.label}: value {result.score.value_pct:.1f} %; simulating")
-    simulate(plan_path, site, work / "planned", seed=seed, pixels=size, overwrite=True, options={"workers": 1})
+    simulate(project, load_plan(plan_path, inst), work / "planned", plan_path=plan_path, driver_name=backends.driver,
+             seed=seed, pixels=size, overwrite=True, options=_serial(backends))
     run = load_run(work / "planned")
     pairs = planned_pairs(result.score)
     stops = result.score.stops
@@ -317,8 +365,8 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
         nodes = seeing_nodes(world, face)
         draws[face] = [tuple(nodes[i] for i in rng.choice(len(nodes), 2, replace=False)) for _ in range(trials)]
     flat = [(face, t, pos) for face in sorted(draws) for pair in draws[face] for (t, pos) in pair]
-    random_names = render_random_views(world, inst, result.plan, result.score, seed, size, flat,
-                                       work / "random", progress)
+    random_names = render_random_views(backends, result.plan, result.score, seed, size, flat, work / "random",
+                                       progress)
     captures = {"planned": {c.image: c for c in run.captures},
                 "random": {c.image: c for c in load_run(work / "random").captures}}
     intrinsics = run.intrinsics()
@@ -326,10 +374,10 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
 
     def pair(kind: str, face: int, names: list[str], model: str) -> Task:
         run_dir = run.root if kind == "planned" else work / "random"
-        args = (str(run_dir), names, str(work / "models" / model), *common, face,
+        args = (backends.reconstructor, str(run_dir), names, str(work / "models" / model), *common, face,
                 [captures[kind][n] for n in names], intrinsics)
-        return Task(task_key("pair", _files_hash(run_dir, names), model, max_features, tau, face), pair_task, args,
-                    f"face {face} {model}")
+        return Task(task_key("pair", backends.reconstructor, _files_hash(run_dir, names), model, max_features, tau,
+                             face), pair_task, args, f"face {face} {model}")
 
     planned_tasks: dict[int, tuple[list[str], Task]] = {}
     random_tasks: dict[int, list[Task]] = {}
@@ -341,9 +389,10 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
         random_tasks[face] = [pair("random", face, random_names[2 * (i * trials + t):2 * (i * trials + t) + 2],
                                    f"random_f{face:03d}_t{t:02d}") for t in range(trials)]
     everything = [c.image for c in run.captures]
-    whole_task_ = Task(task_key("whole", _files_hash(run.root, everything), max_features, tau, sorted(pairs)),
-                       whole_task, (str(run.root), everything, str(work / "models" / "whole"), *common, sorted(pairs)),
-                       "whole trajectory")
+    whole_task_ = Task(task_key("whole", backends.reconstructor, _files_hash(run.root, everything), max_features, tau,
+                                sorted(pairs)),
+                       whole_task, (backends.reconstructor, str(run.root), everything, str(work / "models" / "whole"),
+                                    *common, sorted(pairs)), "whole trajectory")
     tasks = [whole_task_, *(t for _, t in planned_tasks.values()), *(t for ts in random_tasks.values() for t in ts)]
     say(f"reconstructing {len(tasks)} models on the task runner")
     done = dict(zip((t.key for t in tasks), run_tasks(tasks, ResultStore(work / "tasks"), runner, "experiment")))
@@ -354,7 +403,7 @@ def _experiment(site: str, trials: int, seed: int, planner: str, pixels: str | N
         rows.append({"face": face, "planned_views": names, "planned": done[task.key], "random": randoms})
     whole = done[whole_task_.key]
     return {
-        "site": site, "planner": result.label, "trials": trials, "seed": seed, "tau_m": tau,
+        "site": site, "driver": backends.driver, "reconstructor": backends.reconstructor, "planner": result.label, "trials": trials, "seed": seed, "tau_m": tau,
         "criterion": (f"reconstructed: >= 50% of the face's truth surface within 2*tau = {2 * tau:.4g} m of a model "
                       f"point; refined: after rigid ICP of the face's neighbourhood onto the truth "
                       f"(reach {REFINE_REACH_TAU:g} tau)"),

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from pvt_app.errors import InputError
-from pvt_app.fileio import read_json, write_bytes_atomic, write_text_atomic
+from pvt_app.files.atomic import read_json, write_bytes_atomic, write_text_atomic
 from pvt_app.report.figures import _figure, _png
 
 BEST_ROWS = 10

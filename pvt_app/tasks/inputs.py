@@ -19,7 +19,7 @@ from typing import Any
 import yaml
 
 from pvt_app.errors import InputError
-from pvt_app.fileio import write_bytes_atomic
+from pvt_app.files.atomic import write_bytes_atomic
 
 CACHE_ENV = "PVT_TASK_CACHE"
 WORLDS_KEPT = 4  # worlds a worker keeps in memory (a sweep point's world is rebuilt otherwise)

@@ -33,7 +33,6 @@ from typing import Any
 
 import numpy as np
 
-from pvt_app.errors import InputError
 from pvt_app.tasks.inputs import SiteBundle, cached_world, site_bundle
 from pvt_app.tasks.runner import ResultStore, RunnerOptions, Task, add_runner_arguments, run_tasks, task_key
 
@@ -86,7 +85,7 @@ def trials_task(bundle: SiteBundle, plan_doc: dict[str, Any], start: int | None,
 def monte_carlo(site: str, plan_path: str, start: int | None, n: int, model: str, drive_cv: float, seed: int,
                 out: Path, options: RunnerOptions) -> dict[str, Any]:
     """Run the trials on the runner and summarise them against eq. 3.11."""
-    from pvt_app.fileio import read_json
+    from pvt_app.files.atomic import read_json
     from pvt_app.optwind.plan import plan_from_dict
     from pvt_app.optwind.value import score_plan
     from pvt_app.planning.run import with_start
@@ -160,21 +159,3 @@ def add_monte_carlo_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("-o", "--out", metavar="DIR", help="finished trial chunks (a rerun resumes); default: not kept")
     g.add_argument("--json", action="store_true", help="the summary as JSON; no progress")
     add_runner_arguments(p)
-
-
-def cmd_monte_carlo(args: argparse.Namespace) -> int:
-    import tempfile
-
-    from pvt_app.output import emit_result
-
-    if args.monte_carlo < 2:
-        raise InputError(None, "--monte-carlo", f"expected at least 2 executions, got {args.monte_carlo}")
-    if not 0.0 <= args.drive_noise <= 10.0:
-        raise InputError(None, "--drive-noise", f"expected a relative standard deviation in [0, 10], got {args.drive_noise}")
-    options = RunnerOptions.from_args(args)
-    with tempfile.TemporaryDirectory(prefix="pvt-mc-") as tmp:
-        out = Path(args.out) if args.out else Path(tmp)
-        result = monte_carlo(args.site, args.plan, args.start, args.monte_carlo, args.fault_model, args.drive_noise,
-                             args.seed, out, options)
-    emit_result(result, lambda: monte_carlo_text(result), as_json=args.json)
-    return 0

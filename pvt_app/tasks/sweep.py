@@ -140,7 +140,7 @@ def write_results(out: Path, data: dict[str, Any]) -> None:
     """`points.parquet`, `points.csv` and `sweep.json` in `out`, each written atomically."""
     import io
 
-    from pvt_app.fileio import write_bytes_atomic, write_json_atomic, write_text_atomic
+    from pvt_app.files.atomic import write_bytes_atomic, write_json_atomic, write_text_atomic
 
     frame = results_frame(data)
     buffer = io.BytesIO()
@@ -181,25 +181,3 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
                    "a rerun with the same DIR skips the points already done")
     p.add_argument("--json", action="store_true", help="the points as JSON on stdout; no progress")
     add_runner_arguments(p)
-
-
-def cmd_sweep(args: argparse.Namespace) -> int:
-    from pvt_app.output import emit_result
-    from pvt_app.planning.run import parse_spec
-    from pvt_app.site.loader import resolve_site
-
-    planners = [s.strip() for s in args.planners.split(",") if s.strip()]
-    for spec in planners:
-        parse_spec(spec)  # an unknown planner or option is an error before any work
-    try:
-        seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
-    except ValueError:
-        raise InputError(None, "--seeds", f"expected comma-separated integers, got {args.seeds!r}") from None
-    if args.sample is not None and args.sample < 1:
-        raise InputError(None, "--sample", f"expected at least 1, got {args.sample}")
-    options = RunnerOptions.from_args(args)
-    points = sweep_points(args.site, parse_sets(args.set), planners, seeds, args.sample, args.sample_seed)
-    out = Path(args.out or f"sweep-{resolve_site(args.site).stem}")
-    data = run_sweep(args.site, points, args.time_limit, out, options)
-    emit_result(data, lambda: sweep_text(data, out), as_json=args.json)
-    return 0

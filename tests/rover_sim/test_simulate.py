@@ -173,9 +173,9 @@ def test_a_user_truth_mesh_is_rendered_and_kept(pit, tmp_path: Path) -> None:  #
 
 
 def test_the_sim_driver_follows_the_protocols(pit, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
-    from pvt_app.interfaces import RoverDriver, RoverDriverPlugin
     from pvt_app.plugins import PluginHost
     from pvt_app.rover.camera import PinholeCamera
+    from pvt_app.rover.contract import RoverDriver, RoverDriverPlugin
     from pvt_app.rover.execute import planned_stops
     from pvt_app.rover.types import RoverFault, RoverMission
 
@@ -205,12 +205,15 @@ def test_pictures_rendered_on_the_task_runner_are_the_pictures_rendered_here(pit
     """`workers` > 1 renders the run's pictures as tasks on a local Dask cluster: the same
     pictures, bit for bit, as rendering them one by one in the driver's process."""
     from pvt_app.rover.execute import simulate
+    from pvt_app.world import open_world
 
     _, _, plan_path = pit
+    project = open_world("simple-pit")
+    plan = load_plan(plan_path, project.instance)
     runs = {}
     for workers in (1, 2):
         out = tmp_path / f"w{workers}"
-        outcome = simulate(plan_path, "simple-pit", out, seed=3, pixels=(48, 36), overwrite=True,
+        outcome = simulate(project, plan, out, plan_path=plan_path, seed=3, pixels=(48, 36), overwrite=True,
                            options={"workers": workers, "detail": 0.25})
         assert outcome.status == "complete"
         runs[workers] = load_run(out)

@@ -12,7 +12,7 @@ from pvt_app.cli import main
 
 
 def _plan(site: str, tmp_path: Path) -> Path:
-    from pvt_app.fileio import write_json_atomic
+    from pvt_app.files.atomic import write_json_atomic
     from pvt_app.optwind.plan import plan_to_dict
     from pvt_app.planning.run import run_planner
     from pvt_app.tasks.inputs import cached_world, site_bundle

@@ -1,6 +1,6 @@
 """How a command hands back its result: JSON or text on stdout, and the JSON in a file
-when the user asked for one (`-o`). Shared by `pvt_app/cli.py` and the commands that live
-beside their modules, so every command prints and writes alike."""
+when the user asked for one (`-o`). Shared by every command (`pvt_app/commands/`, and the
+plugins' commands), so every command prints and writes alike."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from pvt_app.fileio import write_json_atomic
+from pvt_app.files.atomic import write_json_atomic
 
 
 def emit_result(

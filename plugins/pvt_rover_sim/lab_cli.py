@@ -46,7 +46,7 @@ def _angles(text: str | None, option: str, lo: float, hi: float) -> tuple[float,
 
 def lab_setup(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     """The grid and terrain the options ask for."""
-    from pvt_app.thresholds.lab import GRIDS, Terrain
+    from pvt_rover_sim.lab import GRIDS, Terrain
 
     if args.grid not in GRIDS:
         raise InputError("--grid", None, f"expected one of {', '.join(GRIDS)}, got {args.grid!r}")
@@ -72,7 +72,7 @@ def lab_setup(args: argparse.Namespace):  # type: ignore[no-untyped-def]
         terrain = replace(terrain, albedo_contrast=args.albedo_contrast)
     grid = replace(grid, **changes)
     if getattr(args, "save_surface", None):
-        from pvt_app.thresholds.lab import DETECTABILITY_MIN_PICTURES
+        from pvt_rover_sim.lab import DETECTABILITY_MIN_PICTURES
 
         n = len(grid.view_deg) * len(grid.suns())
         if n < DETECTABILITY_MIN_PICTURES:
@@ -82,14 +82,14 @@ def lab_setup(args: argparse.Namespace):  # type: ignore[no-untyped-def]
 
 
 def cmd_lab(args: argparse.Namespace) -> int:
-    from pvt_app.thresholds.lab import run_lab
+    from pvt_rover_sim.lab import run_lab
 
     grid, terrain = lab_setup(args)
     progress = None if args.quiet else (lambda line: print(line, file=sys.stderr))
     result = run_lab(grid, terrain, seed=args.seed, workers=args.workers, progress=progress)
     data = lab_json(result, args.view_max, args.detect_pct)
     if args.output:
-        from pvt_app.fileio import write_json_atomic
+        from pvt_app.files.atomic import write_json_atomic
 
         write_json_atomic(args.output, data)
     if args.save_surface:
@@ -104,7 +104,7 @@ def cmd_lab(args: argparse.Namespace) -> int:
 
 
 def _save_surface(args: argparse.Namespace, data: dict[str, Any]) -> None:
-    from pvt_app.fileio import write_json_atomic
+    from pvt_app.files.atomic import write_json_atomic
 
     if data["detectability"] is None:
         raise InputError("--save-surface", None, "expected at least 10 pictures to fit a surface")

@@ -1,4 +1,5 @@
-"""`pvt thresholds …` (the calculator) and `pvt thresholds lab …` (the in-silico lab)."""
+"""`pvt thresholds …`: the Chapter 4 calculator (`pvt thresholds lab`, the in-silico lab,
+comes with the simulated rover plugin, whose renderer it uses)."""
 
 from __future__ import annotations
 
@@ -7,10 +8,11 @@ import json
 from pathlib import Path
 
 from pvt_app.errors import InputError
+from pvt_app.hookspecs import CommandRegister
 
 
 def add_thresholds_arguments(sp: argparse.ArgumentParser) -> None:
-    """The calculator's options on `sp`, and the `lab` sub-command."""
+    """The calculator's options on `sp`."""
     sp.add_argument("--resolution", type=float, help="target 3D resolution, metres (required)")
     sp.add_argument("--camera", help="camera name: canon-t3-100mm, or 'site' for the site's own "
                     "(default: 'site' with --site, else canon-t3-100mm)")
@@ -33,21 +35,10 @@ def add_thresholds_arguments(sp: argparse.ArgumentParser) -> None:
     sp.add_argument("--site", help="site file or built-in name: its camera and thresholds")
     sp.add_argument("-o", "--output", help="with --site: write a copy of the site with thresholds filled here")
     sp.add_argument("--json", action="store_true")
-    sub = sp.add_subparsers(dest="thresholds_command", metavar="lab")
-    lab = sub.add_parser("lab", help="in-silico Appendix A lab: render, count SIFT features, fit eq. 4.3",
-                         description="Render a patch of truth terrain over view and sun angles, count and match "
-                         "SIFT features, fit eq. 4.3's k values and the §4.4.2 detectability surface.")
-    from pvt_app.thresholds.lab_cli import add_lab_arguments
-
-    add_lab_arguments(lab)
 
 
 def cmd_thresholds(args: argparse.Namespace) -> int:
-    """Run the calculator (or the lab when `pvt thresholds lab` was given)."""
-    if getattr(args, "thresholds_command", None) == "lab":
-        from pvt_app.thresholds.lab_cli import cmd_lab
-
-        return cmd_lab(args)
+    """Run the calculator."""
     from pvt_app.thresholds.calculator import calculate, report_text
 
     loaded = _load_site(args.site)
@@ -116,3 +107,9 @@ def _inputs(args: argparse.Namespace, loaded):  # type: ignore[no-untyped-def]
                             distance_m=args.distance, relative_view_max_deg=args.relative_view_max,
                             view_max_deg=view_max, detectability=detect, detect_pct=args.detect_pct,
                             detectability_source=source)
+
+
+def add_commands(commands: CommandRegister) -> None:
+    sp = commands.add("thresholds", cmd_thresholds,
+                      "Chapter 4 calculator: thresholds from camera, resolution and lab data")
+    add_thresholds_arguments(sp)
