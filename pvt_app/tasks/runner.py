@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from pvt_app.errors import InputError
-from pvt_app.fileio import write_json_atomic
+from pvt_app.files.atomic import write_json_atomic
 
 SCHEDULER_ENV = "PVT_DASK_SCHEDULER"
 CONNECT_TIMEOUT_S = 10
@@ -104,9 +104,32 @@ class ResultStore:
         return data if isinstance(data, dict) else None
 
     def put(self, key: str, result: dict[str, Any]) -> None:
-        write_json_atomic(self.path(key), result)
-        with open(self.root / "written.jsonl", "a") as log:
-            log.write(json.dumps({"key": key, "at": time.time()}) + "\n")
+        # The result file and its log line go together: a Ctrl-C between the two would leave
+        # a result the log does not name.
+        with _ctrl_c_held_back():
+            write_json_atomic(self.path(key), result)
+            with open(self.root / "written.jsonl", "a") as log:
+                log.write(json.dumps({"key": key, "at": time.time()}) + "\n")
+
+
+@contextlib.contextmanager
+def _ctrl_c_held_back() -> Iterator[None]:
+    """A Ctrl-C during the block takes effect when the block is done (main thread only:
+    elsewhere no signal handler runs anyway)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    hits: list[int] = []
+    previous = signal.signal(signal.SIGINT, lambda signum, _frame: hits.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if hits and callable(previous):
+        previous(signal.SIGINT, None)  # the default handler raises KeyboardInterrupt here
 
 
 class Progress:
