@@ -24,12 +24,16 @@ def cmd_bench_optw(args: argparse.Namespace) -> int:
     from pvt_app.bench.optw import bench_optw, bench_optw_text
     from pvt_app.bench.optw_files import OPTW_DIR_ENV, locate_optw
     from pvt_app.commands.output import emit_result
+    from pvt_app.tasks.runner import RunnerOptions
 
     root = locate_optw(args.root) if args.root is None else Path(args.root)
     if root is None:
         raise InputError(None, "ROOT", f"give the optw benchmark folder, or set ${OPTW_DIR_ENV}")
-    result = bench_optw(root, args.planner, args.time_limit, only=args.only, seeds=args.seeds,
-                        peers=args.peers, progress=lambda line: print(line, file=sys.stderr, flush=True))
+    runner = RunnerOptions.from_args(args)
+    store = Path(f"{args.output}.tasks") if args.output else None  # finished instances: a rerun resumes
+    result = bench_optw(root, args.planner, args.time_limit, only=args.only, seeds=args.seeds, peers=args.peers,
+                        progress=None if args.json else (lambda line: print(line, file=sys.stderr, flush=True)),
+                        runner=runner, store=store)
     emit_result(result, lambda: bench_optw_text(result), as_json=args.json, output=args.output)
     return 0
 

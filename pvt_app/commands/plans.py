@@ -125,6 +125,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def cmd_rehearse(args: argparse.Namespace) -> int:
+    if args.monte_carlo is not None:
+        from pvt_app.commands.tasks import cmd_monte_carlo
+
+        return cmd_monte_carlo(args)
     from pvt_app.optwind.plan import load_plan
     from pvt_app.optwind.value import score_plan
     from pvt_app.report.timeline import build_timeline
@@ -165,6 +169,12 @@ def cmd_report(args: argparse.Namespace) -> int:
     from pvt_app.optwind.plan import load_plan
     from pvt_app.report import write_report
 
+    if args.sweep:
+        from pvt_app.report.sweep import cmd_report_sweep
+
+        return cmd_report_sweep(args)
+    if not args.plan:
+        raise InputError(None, "PLAN", "expected a plan file (or --sweep DIR)")
     project = site_project(args)
     world, inst = project.world, project.instance
     path = write_report(world, inst, load_plan(args.plan, inst), args.output)
@@ -221,10 +231,11 @@ def _draw_view(viewer, args: argparse.Namespace, inst, plan, score) -> None:  # 
             viewer.show_stop(plan, args.step)
 
 
-def _plan_of_site(commands: CommandRegister, name: str, run, help: str) -> argparse.ArgumentParser:  # type: ignore[no-untyped-def]
+def _plan_of_site(commands: CommandRegister, name: str, run, help: str,  # type: ignore[no-untyped-def]
+                  plan_nargs: str | None = None) -> argparse.ArgumentParser:
     """A command on a plan file of a site, made from `--start` (as `pvt plan --start`)."""
     sp = commands.add(name, run, help)
-    sp.add_argument("plan", help="plan JSON (pvt-plan/1)")
+    sp.add_argument("plan", nargs=plan_nargs, help="plan JSON (pvt-plan/1)")
     sp.add_argument("--site", help=f"the plan's site, file or built-in name (default: the one the plan records, else {DEFAULT_SITE})")
     sp.add_argument("--start", type=int, help="the start position the plan was made from (as pvt plan --start)")
     return sp
@@ -262,12 +273,17 @@ def add_commands(commands: CommandRegister) -> None:
                        "a plan's day as a timeline: drives, images, what each earned, the sun")
     sp.add_argument("--run", help="a rover run directory: refused if it executed another plan")
 
+    from pvt_app.tasks.montecarlo import add_monte_carlo_arguments
+
+    add_monte_carlo_arguments(sp)
+
     sp = _plan_of_site(commands, "export", cmd_export, "write a plan as json, csv (image events), geojson, kml or pddl")
     sp.add_argument("--format", help="a registered plan format: json, csv, geojson, kml, pddl, … (default: from "
                     "the output's suffix; pddl writes domain.pddl and problem.pddl into -o DIR)")
     sp.add_argument("-o", "--output", required=True, metavar="FILE")
 
-    sp = _plan_of_site(commands, "report", cmd_report, "write a Markdown report of a plan, with PNG figures")
+    sp = _plan_of_site(commands, "report", cmd_report, "write a Markdown report of a plan, with PNG figures", "?")
+    sp.add_argument("--sweep", metavar="DIR", help="instead of a plan: a sweep's folder (pvt sweep -o DIR)")
     sp.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for report.md and its figures")
 
     sp = commands.add("view", cmd_view, "show the site (and a plan) in the 3D viewer in a web browser")

@@ -80,11 +80,13 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 def cmd_experiment(args: argparse.Namespace) -> int:
     from pvt_app.recon.experiment import experiment_text, planned_vs_random
+    from pvt_app.tasks.runner import RunnerOptions
 
     result = planned_vs_random(open_project(args.site), driver=args.driver, reconstructor=args.reconstructor,
                                trials=args.trials, seed=args.seed, planner=args.planner,
                                pixels=args.pixels, workdir=args.workdir, max_features=args.max_features,
-                               tau_m=args.tau, progress=None if args.json else lambda m: print(m, file=sys.stderr))
+                               tau_m=args.tau, progress=None if args.json else lambda m: print(m, file=sys.stderr),
+                               runner=RunnerOptions.from_args(args))
     emit_result(result, lambda: experiment_text(result), as_json=args.json, output=args.output, announce=False)
     return 0
 
@@ -144,10 +146,14 @@ def add_commands(commands: CommandRegister) -> None:
     sp.add_argument("--max-features", type=int, default=4096)
     sp.add_argument("--tau", type=float, help="3D resolution τ (m); a face is reconstructed when half its truth "
                     "surface is within 2τ of a model point (default: see docs/experiments.md)")
-    sp.add_argument("--workdir", help="keep runs and models here (default a temporary folder)")
+    sp.add_argument("--workdir", help="keep runs and models here (default a temporary folder); finished "
+                    "reconstructions are kept in WORKDIR/tasks and a rerun resumes from them")
     _backend_arguments(sp)
     sp.add_argument("--json", action="store_true")
     sp.add_argument("-o", "--output", help="also write the JSON here")
+    from pvt_app.tasks.runner import add_runner_arguments
+
+    add_runner_arguments(sp)
 
     bp = commands.add("recon", cmd_bench_recon, "reconstruction time for N images of a simulated run", group="bench")
     bp.add_argument("--site", default="simple-pit")

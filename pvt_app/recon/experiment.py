@@ -43,7 +43,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from pvt_app.errors import InputError, PlanError
-from pvt_app.plugins import ROVER_DRIVERS
+from pvt_app.plugins import RECONSTRUCTORS, ROVER_DRIVERS
 from pvt_app.recon.faces import assign_to_faces, default_band_m, near_face
 from pvt_app.recon.metrics import distances_to_points, f_score
 from pvt_app.recon.plyio import read_points_ply
@@ -55,6 +55,7 @@ from pvt_app.rover.contract import (
     ViewRenderer,
     require_capabilities,
 )
+from pvt_app.tasks.runner import ResultStore, RunnerOptions, Task, run_tasks, task_key
 
 if TYPE_CHECKING:
     from pvt_app.world.project import Project
@@ -203,18 +204,61 @@ class Backends:
     driver: str = "sim"
     reconstructor: str = "colmap"
 
-    def reconstruct(self, run_dir: Path, images: list[str], out: Path, max_features: int) -> dict[str, Any]:
-        """One model from `images` of a run: SfM, and the known-pose triangulation beside it."""
-        from pvt_app.recon.reconstruct import run_reconstructor
-
-        return run_reconstructor(self.reconstructor, run_dir, out, self.project.host, route="sfm", images=images,
-                                 max_features=max_features, also_known_poses=True)
-
     def driver_plugin(self, needs: tuple[str, ...], purpose: str) -> RoverDriverPlugin:
         """The driver, refused in one line unless it has the capabilities `needs`."""
         plugin = self.project.host.one(ROVER_DRIVERS, self.driver, None, "--driver")
         require_capabilities(plugin, needs, purpose)
         return plugin
+
+
+def _reconstruct_pair(reconstructor: str, run_dir: Path, images: list[str], out: Path,
+                      max_features: int) -> dict[str, Any]:
+    """One model from `images` of a run: SfM, and the known-pose triangulation beside it.
+    It runs in a task, so the reconstructor is found by name in this process's default host
+    (the plugins installed where the worker runs). One thread: each reconstruction is one
+    task on the runner, and the runner's workers are one core each (a reconstructor ignores
+    the options it does not use)."""
+    from pvt_app.recon.reconstruct import run_reconstructor
+
+    return run_reconstructor(reconstructor, run_dir, out, None, route="sfm", images=images,
+                             max_features=max_features, also_known_poses=True, num_threads=1)
+
+
+_SCORERS: dict[tuple[str, float], FaceScorer] = {}
+
+
+def pair_task(reconstructor: str, run_dir: str, images: list[str], model_dir: str, max_features: int, truth: str,
+              faces: Any, tau_m: float, face: int, views: list[Any], intrinsics: Any) -> dict[str, Any]:
+    """One pair on the task runner: reconstruct `images` of the run into `model_dir`, score
+    `face` (and what the pictures offered of it). The scorer is built once per worker."""
+    scorer = _SCORERS.get((truth, tau_m))
+    if scorer is None:
+        scorer = _SCORERS[(truth, tau_m)] = FaceScorer(Path(truth), faces, tau_m)
+    out = Path(model_dir)
+    outcome = _outcome(_reconstruct_pair(reconstructor, Path(run_dir), images, out, max_features), scorer, out, face)
+    outcome["observable"] = scorer.observable(face, views, intrinsics)
+    return outcome
+
+
+def whole_task(reconstructor: str, run_dir: str, images: list[str], model_dir: str, max_features: int, truth: str,
+               faces: Any, tau_m: float, targets: list[int]) -> dict[str, Any]:
+    """The whole planned trajectory reconstructed together, each target face scored."""
+    scorer = FaceScorer(Path(truth), faces, tau_m)
+    out = Path(model_dir)
+    recon = _reconstruct_pair(reconstructor, Path(run_dir), images, out, max_features)
+    points = read_points_ply(out / "points.ply") if recon["registered_images"] >= 2 else np.zeros((0, 3))
+    return {"registered_images": recon["registered_images"], "input_images": recon["input_images"],
+            "points": recon["points"], "faces": {str(face): scorer.score(points, face) for face in targets}}
+
+
+def _files_hash(run_dir: Path, images: list[str]) -> str:
+    """What a reconstruction's result depends on in the run: the pictures and the truth."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for name in [*images, "truth.ply"]:
+        h.update(name.encode() + hashlib.sha256((run_dir / name).read_bytes()).digest())
+    return h.hexdigest()
 
 
 def _outcome(recon: dict[str, Any], scorer: FaceScorer, model_dir: Path, face: int) -> dict[str, Any]:
@@ -231,6 +275,13 @@ def _outcome(recon: dict[str, Any], scorer: FaceScorer, model_dir: Path, face: i
             "known_poses": {"points": int(len(known)), **scorer.score(known, face)}}
 
 
+def _serial(backends: Backends) -> dict[str, Any]:
+    """The driver's `workers` option at 1, when it has one: the experiment's own tasks are
+    the reconstructions, and the rover renders in the command process."""
+    plugin = backends.project.host.one(ROVER_DRIVERS, backends.driver, None, "--driver")
+    return {"workers": 1} if any(o.name == "workers" for o in plugin.options) else {}
+
+
 def render_random_views(backends: Backends, plan: Any, score: Any, seed: int, pixels: Any,
                         views: list[tuple[int, int, int]], out: Path, progress: Progress,
                         meta: dict[str, Any] | None = None) -> list[str]:
@@ -244,8 +295,8 @@ def render_random_views(backends: Backends, plan: Any, score: Any, seed: int, pi
     world, inst = backends.project.world, backends.project.instance
     camera = site_camera(world.site, pixels)
     writer = RunLogWriter(out, overwrite=True)
-    serial = {"workers": 1} if any(o.name == "workers" for o in plugin.options) else {}
-    mission = RoverMission(world, inst, plan, score, camera, seed, checked_options(plugin, serial), writer.dir)
+    mission = RoverMission(world, inst, plan, score, camera, seed, checked_options(plugin, _serial(backends)),
+                           writer.dir)
     driver = plugin.open(mission)
     names = []
     try:
@@ -271,22 +322,30 @@ def render_random_views(backends: Backends, plan: Any, score: Any, seed: int, pi
 def planned_vs_random(project: Project, trials: int = 10, seed: int = 1, planner: str = "tointrep",
                       pixels: str | None = None, workdir: str | None = None, max_features: int = 4096,
                       tau_m: float | None = None, progress: Progress = None, driver: str = "sim",
-                      reconstructor: str = "colmap") -> dict[str, Any]:
+                      reconstructor: str = "colmap", runner: RunnerOptions | None = None) -> dict[str, Any]:
     """Run the experiment on an opened site with the project host's `driver` and
     `reconstructor`; see the module docstring. Returns the JSON of
-    `pvt experiment planned-vs-random`."""
+    `pvt experiment planned-vs-random`. The reconstructions (one per pair, and the whole
+    trajectory) are tasks on the task runner (`runner`; default a local cluster); with a
+    `workdir`, finished ones are kept in `workdir/tasks` and a rerun resumes. Workers read
+    the pictures from the work folder (a remote cluster needs it on a shared filesystem)
+    and find the reconstructor by name among the plugins installed where they run."""
     started = time.perf_counter()
+    runner = runner or RunnerOptions(quiet=progress is None)
     backends = Backends(project, driver, reconstructor)
     backends.driver_plugin((RENDER_VIEW, TRUTH_MESH), "the planned-vs-random experiment")  # refused up front
+    project.host.one(RECONSTRUCTORS, reconstructor, None, "--reconstructor")  # an unknown name: before any work
     if workdir is None:
         with tempfile.TemporaryDirectory(prefix="pvt-experiment-") as tmp:
             return _experiment(backends, trials, seed, planner, pixels, Path(tmp), max_features, tau_m, progress,
-                               started)
-    return _experiment(backends, trials, seed, planner, pixels, Path(workdir), max_features, tau_m, progress, started)
+                               started, runner)
+    return _experiment(backends, trials, seed, planner, pixels, Path(workdir), max_features, tau_m, progress, started,
+                       runner)
 
 
 def _experiment(backends: Backends, trials: int, seed: int, planner: str, pixels: str | None, work: Path,
-                max_features: int, tau_m: float | None, progress: Progress, started: float) -> dict[str, Any]:
+                max_features: int, tau_m: float | None, progress: Progress, started: float,
+                runner: RunnerOptions) -> dict[str, Any]:
     from pvt_app.files.atomic import write_json_atomic
     from pvt_app.optwind.plan import load_plan, plan_to_dict
     from pvt_app.planning.run import run_planner
@@ -306,14 +365,13 @@ def _experiment(backends: Backends, trials: int, seed: int, planner: str, pixels
                         "limits against its positions (`pvt world` reports the achievable value)")
     say(f"planned with {result.label}: value {result.score.value_pct:.1f} %; simulating")
     simulate(project, load_plan(plan_path, inst), work / "planned", plan_path=plan_path, driver_name=backends.driver,
-             seed=seed, pixels=size, overwrite=True)
+             seed=seed, pixels=size, overwrite=True, options=_serial(backends))
     run = load_run(work / "planned")
     pairs = planned_pairs(result.score)
     stops = result.score.stops
     ranges = [float(world.range[stops[k].position, face]) for face, ks in pairs.items() for k in ks]
     image_of = {(c.stop, c.face): c.image for c in run.captures}
     tau = tau_m or default_tau(world, ranges, run.intrinsics()[0])
-    scorer = FaceScorer(run.truth, world.faces, tau)
     rng = np.random.default_rng(seed)
     draws = {}
     for face in sorted(pairs):
@@ -321,36 +379,41 @@ def _experiment(backends: Backends, trials: int, seed: int, planner: str, pixels
     flat = [(face, t, pos) for face in sorted(draws) for pair in draws[face] for (t, pos) in pair]
     random_names = render_random_views(backends, result.plan, result.score, seed, size, flat, work / "random",
                                        progress)
-    planned_capture = {c.image: c for c in run.captures}
-    random_capture = {c.image: c for c in load_run(work / "random").captures}
+    captures = {"planned": {c.image: c for c in run.captures},
+                "random": {c.image: c for c in load_run(work / "random").captures}}
     intrinsics = run.intrinsics()
-    rows: list[dict[str, Any]] = []
+    common = (max_features, str(run.truth), world.faces, tau)
+
+    def pair(kind: str, face: int, names: list[str], model: str) -> Task:
+        run_dir = run.root if kind == "planned" else work / "random"
+        args = (backends.reconstructor, str(run_dir), names, str(work / "models" / model), *common, face,
+                [captures[kind][n] for n in names], intrinsics)
+        return Task(task_key("pair", backends.reconstructor, _files_hash(run_dir, names), model, max_features, tau,
+                             face), pair_task, args, f"face {face} {model}")
+
+    planned_tasks: dict[int, tuple[list[str], Task]] = {}
+    random_tasks: dict[int, list[Task]] = {}
     for i, face in enumerate(sorted(pairs)):
         names = [image_of[(k, face)] for k in pairs[face] if (k, face) in image_of]
         if len(names) < 2:  # the rover lost one of the planned pictures: no planned pair to test
             continue
-        model_dir = work / "models" / f"planned_f{face:03d}"
-        planned = _outcome(backends.reconstruct(run.root, names, model_dir, max_features), scorer, model_dir, face)
-        planned["observable"] = scorer.observable(face, [planned_capture[n] for n in names], intrinsics)
-        say(f"face {face} planned: sfm {planned['sfm']}, coverage {planned['coverage']:.2f}")
-        randoms = []
-        for trial in range(trials):
-            k = 2 * (i * trials + trial)
-            model_dir = work / "models" / f"random_f{face:03d}_t{trial:02d}"
-            outcome = _outcome(backends.reconstruct(work / "random", random_names[k:k + 2], model_dir, max_features),
-                               scorer, model_dir, face)
-            outcome["observable"] = scorer.observable(face, [random_capture[n] for n in random_names[k:k + 2]],
-                                                      intrinsics)
-            (t1, p1), (t2, p2) = draws[face][trial]
-            randoms.append({"trial": trial, "nodes": [[t1, p1], [t2, p2]], **outcome})
-            say(f"face {face} random {trial}: sfm {outcome['sfm']}, coverage {outcome['coverage']:.2f}")
-        rows.append({"face": face, "planned_views": names, "planned": planned, "random": randoms})
-    whole_dir = work / "models" / "whole"
-    whole_recon = backends.reconstruct(run.root, [c.image for c in run.captures], whole_dir, max_features)
-    whole_points = read_points_ply(whole_dir / "points.ply") if whole_recon["registered_images"] >= 2 else np.zeros((0, 3))
-    whole = {"registered_images": whole_recon["registered_images"], "input_images": whole_recon["input_images"],
-             "points": whole_recon["points"],
-             "faces": {str(face): scorer.score(whole_points, face) for face in sorted(pairs)}}
+        planned_tasks[face] = (names, pair("planned", face, names, f"planned_f{face:03d}"))
+        random_tasks[face] = [pair("random", face, random_names[2 * (i * trials + t):2 * (i * trials + t) + 2],
+                                   f"random_f{face:03d}_t{t:02d}") for t in range(trials)]
+    everything = [c.image for c in run.captures]
+    whole_task_ = Task(task_key("whole", backends.reconstructor, _files_hash(run.root, everything), max_features, tau,
+                                sorted(pairs)),
+                       whole_task, (backends.reconstructor, str(run.root), everything, str(work / "models" / "whole"),
+                                    *common, sorted(pairs)), "whole trajectory")
+    tasks = [whole_task_, *(t for _, t in planned_tasks.values()), *(t for ts in random_tasks.values() for t in ts)]
+    say(f"reconstructing {len(tasks)} models on the task runner")
+    done = dict(zip((t.key for t in tasks), run_tasks(tasks, ResultStore(work / "tasks"), runner, "experiment")))
+    rows: list[dict[str, Any]] = []
+    for face, (names, task) in planned_tasks.items():
+        randoms = [{"trial": trial, "nodes": [list(n) for n in draws[face][trial]], **done[t.key]}
+                   for trial, t in enumerate(random_tasks[face])]
+        rows.append({"face": face, "planned_views": names, "planned": done[task.key], "random": randoms})
+    whole = done[whole_task_.key]
     return {
         "site": site, "driver": backends.driver, "reconstructor": backends.reconstructor, "planner": result.label, "trials": trials, "seed": seed, "tau_m": tau,
         "criterion": (f"reconstructed: >= 50% of the face's truth surface within 2*tau = {2 * tau:.4g} m of a model "
