@@ -12,7 +12,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from pvt_app.errors import InputError, PlanError
+from pvt_app.errors import InputError
 from pvt_app.recon.commands import ReconstructionError
 
 DEFAULT_SITE = "simple-pit"
@@ -446,7 +446,10 @@ def cmd_bench_tui(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="pvt", description="Planned-view-trajectory mission planner.")
+    p = argparse.ArgumentParser(prog="pvt", description="Planned-view-trajectory mission planner.",
+                                epilog="exit codes: 0 done, 1 no result, 2 bad input, 3 write failed, "
+                                       "4 plugin fault, 130 interrupted")
+    p.add_argument("--debug", action="store_true", help="on a failure, also print the traceback (anywhere on the line)")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 
     def add(name: str, fn: Callable[[argparse.Namespace], int] | None, help: str) -> argparse.ArgumentParser:
@@ -630,28 +633,27 @@ def _print_help(parser: argparse.ArgumentParser) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Every failure ends at the error boundary: one line, an exit code from its table."""
+    from pvt_app import boundary
+
+    boundary.register(ReconstructionError, boundary.NO_RESULT, "reconstruction failed")
+    words = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in words
+    return boundary.guard(lambda: _dispatch(argv, [w for w in words if w != "--debug"]), debug=debug)
+
+
+def _dispatch(argv: Sequence[str] | None, words: list[str]) -> int:
+    from pvt_app.boundary import run_command
+
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(words)
     if not getattr(args, "func", None):
         if argv is None and sys.stdin.isatty() and sys.stdout.isatty():
             args = parser.parse_args(["tui"])  # bare `pvt` at a terminal opens the app
         else:
             parser.print_help()
             return 0
-    try:
-        return int(args.func(args))
-    except InputError as exc:
-        print(f"pvt: error: {exc.message}", file=sys.stderr)
-        return 2
-    except PlanError as exc:
-        print(f"pvt: planner failed: {exc}", file=sys.stderr)
-        return 1
-    except ReconstructionError as exc:
-        print(f"pvt: reconstruction failed: {exc}", file=sys.stderr)
-        return 1
-    except BrokenPipeError:
-        return 0
-
+    return run_command(args.func, args)
 
 if __name__ == "__main__":
     raise SystemExit(main())

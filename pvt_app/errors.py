@@ -35,3 +35,35 @@ class InputError(Exception):
 
 class PlanError(Exception):
     """A planner or plugin failed; the session goes on."""
+
+
+class OutputError(Exception):
+    """Writing a result failed (disk full, read-only, permission): exit 3."""
+
+    def __init__(self, path: str | Path, reason: str) -> None:
+        self.path = str(path)
+        self.reason = reason
+        super().__init__(self.message)
+
+    @property
+    def message(self) -> str:
+        return f"{self.path}: cannot write ({self.reason})"
+
+
+class PluginFault(Exception):
+    """A plugin (planner, rover driver, reconstructor, coarse model…) misbehaved: raised,
+    exited, returned garbage or ignored its time limit. Exit 4; the message names it."""
+
+    def __init__(self, kind: str, name: str, what: str) -> None:
+        self.kind, self.name, self.what = kind, name, what
+        super().__init__(self.message)
+
+    @property
+    def message(self) -> str:
+        return f"{self.kind} {self.name!r}: {self.what}"
+
+
+def excerpt(value: object, limit: int = 60) -> str:
+    """A short repr for messages: input may be huge (an expanded YAML, a 5000-digit number)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 1] + "…"

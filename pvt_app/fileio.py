@@ -10,7 +10,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from pvt_app.errors import InputError
+from pvt_app.boundary import read_text
+from pvt_app.errors import OutputError
 
 
 def _read_umask() -> int:
@@ -32,8 +33,16 @@ def _mode_for(path: Path) -> int:
 
 
 def write_bytes_atomic(path: str | Path, data: bytes) -> Path:
-    """Write `data` to a temporary file beside `path`, then rename it over `path`."""
+    """Write `data` to a temporary file beside `path`, then rename it over `path`. A full
+    disk, a read-only folder or a permission problem is an OutputError naming `path`."""
     path = Path(path)
+    try:
+        return _write_atomic(path, data)
+    except OSError as exc:
+        raise OutputError(path, exc.strerror or str(exc)) from None
+
+
+def _write_atomic(path: Path, data: bytes) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
@@ -54,15 +63,16 @@ def write_text_atomic(path: str | Path, text: str) -> Path:
 
 
 def write_json_atomic(path: str | Path, data: Any) -> Path:
-    return write_text_atomic(path, json.dumps(data, indent=1) + "\n")
+    """Strict JSON only: NaN or Infinity (which other tools reject) is never written."""
+    try:
+        text = json.dumps(data, indent=1, allow_nan=False)
+    except ValueError:
+        raise OutputError(path, "a value is NaN or infinite; refusing to write non-standard JSON") from None
+    return write_text_atomic(path, text + "\n")
 
 
 def read_json(path: str | Path) -> Any:
     """The parsed JSON of `path`; a missing file or bad JSON is an InputError naming it."""
-    path = Path(path)
-    try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(path, None, "file not found") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(path, f"line {exc.lineno}", f"expected JSON ({exc.msg})") from None
+    from pvt_app.jsonload import loads_strict
+
+    return loads_strict(read_text(path), path)

@@ -124,14 +124,11 @@ class SiteDraft:
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
-        try:
-            text = self.path.read_text()
-        except OSError as exc:
-            raise InputError(self.path, None, f"cannot read the file ({exc.strerror})") from None
-        try:
-            self.plain: dict[str, Any] = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            raise InputError(self.path, None, f"expected valid YAML ({exc})") from None
+        from pvt_app.boundary import read_text
+        from pvt_app.yamlload import load_yaml
+
+        text = read_text(self.path)
+        self.plain: dict[str, Any] = load_yaml(text, self.path)
         if not isinstance(self.plain, dict):
             raise InputError(self.path, None, "expected a mapping of site settings at the top level")
         self.doc = _rt_yaml().load(text)

@@ -7,10 +7,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import BaseModel, ValidationError
 
-from pvt_app.errors import InputError, key_path
+from pvt_app.boundary import reading
+from pvt_app.errors import InputError, excerpt, key_path
+from pvt_app.limits import site_problem
 from pvt_app.plugins import PluginHost, default_host
 from pvt_app.site.schema import Site
 
@@ -56,8 +57,15 @@ def resolve_site(name_or_path: str | Path) -> Path:
 def load_site(name_or_path: str | Path, host: PluginHost | None = None) -> LoadedSite:
     host = host or default_host()
     path = resolve_site(name_or_path)
+    with reading(path):
+        return _load(path, host)
+
+
+def _load(path: Path, host: PluginHost) -> LoadedSite:
     data = _read_yaml(path)
     site = _validate(Site, data, path, ())
+    if problem := site_problem(site):  # before any plugin allocates the world
+        raise InputError(path, *problem)
     coarse_plugin = host.get("coarse_models", site.coarse_model.type, str(path), "coarse_model.type")
     coarse_config = _validate(coarse_plugin.config, dict(site.coarse_model.model_extra or {}), path, ("coarse_model",))
     sun_plugin = host.get("sun_models", site.sun.model, str(path), "sun.model")
@@ -68,17 +76,9 @@ def load_site(name_or_path: str | Path, host: PluginHost | None = None) -> Loade
 
 
 def _read_yaml(path: Path) -> Any:
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise InputError(path, None, f"cannot read the file ({exc.strerror})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark is not None else None
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise InputError(path, where, f"expected valid YAML ({problem})") from None
+    from pvt_app.yamlload import read_yaml
+
+    data = read_yaml(path)
     if not isinstance(data, dict):
         raise InputError(path, None, "expected a mapping of site settings at the top level")
     return data
@@ -107,7 +107,7 @@ def site_error(exc: ValidationError, path: Path | str, prefix: tuple[Any, ...] =
     elif kind == "missing":
         msg = "missing required field"
     elif kind not in ("value_error", "union_tag_invalid", "literal_error") or kind == "literal_error":
-        msg = f"{msg}, got {err.get('input')!r}"
+        msg = f"{msg}, got {excerpt(err.get('input'))}"
     return InputError(path, key_path((*prefix, *loc)), msg)
 
 

@@ -11,6 +11,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
+from pvt_app.limits import Limits
 from pvt_app.optwind.thresholds import PRESETS, ComponentThresholds, VectorThresholds
 
 # No bare "m": everywhere else in a site file `_m` means metres.
@@ -39,7 +40,7 @@ SOLAR_DAY_S = {"moon": 708.7 * 3600.0, "mars": 88775.0, "earth": 86400.0}
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class Location(_Strict):
@@ -56,6 +57,18 @@ def _iso_text(value: Any) -> Any:
         return value.isoformat() + "Z"
     if isinstance(value, date):
         return value.isoformat() + "T00:00:00Z"
+    if isinstance(value, str):
+        try:
+            datetime.fromisoformat(value.replace("Z", "+00:00"))
+        except ValueError:
+            raise ValueError(f"expected an ISO-8601 UTC time such as 2027-01-13T12:00:00Z, got {value[:40]!r}") from None
+    return value
+
+
+def _a_name(value: Any) -> Any:
+    """A site name becomes file names (`pvt demo --out`): no separators, no `..`."""
+    if isinstance(value, str) and (not value.strip() or value.startswith(".") or any(c in value for c in "/\\\0:")):
+        raise ValueError(f"expected a plain name (letters, digits, - _ .; no path separators), got {value[:40]!r}")
     return value
 
 
@@ -180,7 +193,7 @@ SiteThresholds = Annotated[
 
 
 class Site(_Strict):
-    name: str
+    name: Annotated[str, BeforeValidator(_a_name)]
     description: str = ""
     body: Literal["moon", "mars", "earth", "other"]
     location: Location
@@ -194,6 +207,7 @@ class Site(_Strict):
     thresholds: SiteThresholds = VectorThresholds()
     scores: Scores = Scores()
     failure: Failure = Failure()
+    limits: Limits = Limits()
 
     @model_validator(mode="after")
     def _other_body_needs_a_day(self) -> Site:
