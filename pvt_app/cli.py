@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -416,8 +417,12 @@ def cmd_tui(args: argparse.Namespace) -> int:
         resolve_site(args.site)  # a wrong name is one line on stderr, before the screen opens
     if args.run and not Path(args.run, "capture.jsonl").is_file():
         raise InputError(args.run, "--run", "expected a simulated-rover run directory with capture.jsonl")
-    make_app(args.site, run_dir=args.run, session=args.session).run()
-    return 0
+    app = make_app(args.site, run_dir=args.run, session=args.session)
+    app.run()
+    if app.crash is not None:  # the app's crash boundary: one line, never exit 0
+        print(f"pvt: {app.crash[1]}", file=sys.stderr)
+        return app.crash[0]
+    return app.return_code or 0
 
 
 def cmd_rehearse(args: argparse.Namespace) -> int:
@@ -639,6 +644,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     boundary.register(ReconstructionError, boundary.NO_RESULT, "reconstruction failed")
     words = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in words
+    if debug:
+        os.environ["PVT_DEBUG"] = "1"  # the app and child processes keep tracebacks too
     return boundary.guard(lambda: _dispatch(argv, [w for w in words if w != "--debug"]), debug=debug)
 
 

@@ -50,9 +50,10 @@ class OutputError(Exception):
         return f"{self.path}: cannot write ({self.reason})"
 
 
-class PluginFault(Exception):
+class PluginFault(PlanError):
     """A plugin (planner, rover driver, reconstructor, coarse model…) misbehaved: raised,
-    exited, returned garbage or ignored its time limit. Exit 4; the message names it."""
+    exited, returned garbage or ignored its time limit. Exit 4; the message names it. A
+    PlanError too, so whatever records a failed planner run (compare, benchmarks) goes on."""
 
     def __init__(self, kind: str, name: str, what: str) -> None:
         self.kind, self.name, self.what = kind, name, what

@@ -194,7 +194,10 @@ def load_captures(run_dir: str | Path) -> dict[tuple[int, int], Path]:
     if not log.is_file():
         raise InputError(run_dir, "capture.jsonl", "expected a simulated-rover run directory with capture.jsonl")
     out: dict[tuple[int, int], Path] = {}
-    for n, line in enumerate(log.read_text().splitlines(), 1):
+    from pvt_app.boundary import read_text
+    from pvt_app.rover.runstate import inside
+
+    for n, line in enumerate(read_text(log).splitlines(), 1):
         if not line.strip():
             continue
         try:
@@ -204,7 +207,8 @@ def load_captures(run_dir: str | Path) -> dict[tuple[int, int], Path]:
         if not isinstance(rec, dict) or rec.get("event") != "capture":
             continue
         try:
-            out[(int(rec["stop"]), int(rec["face"]))] = run_dir / str(rec["image"])
+            key = (int(rec["stop"]), int(rec["face"]))
         except (KeyError, TypeError, ValueError):
             raise InputError(log, f"line {n}", "expected a capture with integer `stop`, `face` and an `image` path") from None
+        out[key] = inside(run_dir, rec.get("image"), log, f"line {n}: image")
     return out

@@ -7,11 +7,12 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
-from pvt_app.errors import InputError, PlanError
+from pvt_app.errors import InputError
 from pvt_app.interfaces import Option, PlannerPlugin, PlanRequest
 from pvt_app.optwind.instance import Instance, instance_from_dict
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import PlanScore, score_plan
+from pvt_app.planning.supervisor import check_score, supervise
 from pvt_app.plugins import PluginHost, default_host
 
 
@@ -101,24 +102,23 @@ def run_planner(
     cancelled: Callable[[], bool] | None = None,
     host: PluginHost | None = None,
 ) -> PlanResult:
-    """Plan, then score with `score_plan`. A planner that raises becomes a PlanError that
-    names it; the caller's session goes on."""
+    """Plan under the supervisor (planning/supervisor.py), then score with `score_plan`. A
+    planner that raises, overruns or returns garbage is a PluginFault naming it."""
     if isinstance(spec, str):
         spec, planner = parse_spec(spec, host)
     else:
         planner = (host or default_host()).get("planners", spec.name)
     inst = with_start(inst, start)
-    request = PlanRequest(with_defaults(planner, spec.options), inst.spec.positions.start, seed,
-                          time_limit_s, progress, cancelled, locked)
+    options = with_defaults(planner, spec.options)
+
+    def call(copy: Instance, should_stop: Callable[[], bool]) -> Any:
+        request = PlanRequest(options, copy.spec.positions.start, seed, time_limit_s, progress, should_stop, locked)
+        return planner.plan(copy, request)
+
     clock = time.perf_counter()
-    try:
-        plan = planner.plan(inst, request)
-    except (InputError, PlanError):
-        raise
-    except Exception as exc:
-        raise PlanError(f"{spec.label}: {type(exc).__name__}: {exc}") from exc
+    plan = supervise(spec.label, call, inst, time_limit_s=time_limit_s, cancelled=cancelled)
     seconds = time.perf_counter() - clock
-    if not isinstance(plan, Plan):
-        raise PlanError(f"{spec.label}: returned {type(plan).__name__}, not a Plan")
     plan = replace(plan, planner=spec.label, instance_hash=inst.hash)
-    return PlanResult(spec.label, inst.spec.positions.start, plan, score_plan(inst, plan), seconds, inst)
+    score = score_plan(inst, plan)  # the caller's instance: the planner's copy may be changed
+    check_score(spec.label, score)
+    return PlanResult(spec.label, inst.spec.positions.start, plan, score, seconds, inst)

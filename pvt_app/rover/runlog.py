@@ -86,7 +86,9 @@ class RunLogWriter:
         (self.dir / "poses").mkdir(parents=True, exist_ok=True)
         self._log = open(self.dir / "capture.jsonl", "w")  # noqa: SIM115 — kept open for the run
         self.camera = camera
-        self.meta = {"format": RUN_FORMAT, **meta, "camera": camera.to_json(), "status": "running",
+        from pvt_app.rover.runstate import owner
+
+        self.meta = {"format": RUN_FORMAT, **meta, "camera": camera.to_json(), "status": "running", **owner(),
                      "fault": None, "faults": [], "images": 0}
         write_json_atomic(self.dir / "run.json", self.meta)
         self._write_poses()
@@ -244,22 +246,31 @@ class RunRecord:
 
 def read_run(run_dir: str | Path) -> RunRecord:
     """Read a run directory; a last log line cut off by a crash is ignored."""
+    from pvt_app.boundary import read_text
+    from pvt_app.jsonload import loads_strict
+    from pvt_app.rover.runstate import effective_status, inside
+
     d = Path(run_dir)
     meta_path = d / "run.json"
     if not meta_path.exists():
         raise InputError(d, None, "not a run directory: no run.json (make one with `pvt simulate`)")
-    try:
-        meta = json.loads(meta_path.read_text())
-    except json.JSONDecodeError as exc:
-        raise InputError(meta_path, f"line {exc.lineno}", f"expected JSON ({exc.msg})") from None
-    if meta.get("format") != RUN_FORMAT:
-        raise InputError(meta_path, "format", f"expected {RUN_FORMAT!r}, got {meta.get('format')!r}")
+    meta = loads_strict(read_text(meta_path), meta_path)
+    if not isinstance(meta, dict) or meta.get("format") != RUN_FORMAT:
+        got = meta.get("format") if isinstance(meta, dict) else type(meta).__name__
+        raise InputError(meta_path, "format", f"expected {RUN_FORMAT!r}, got {got!r}")
+    meta["status"] = effective_status(meta)
+    inside(d, str(meta.get("truth", "truth.ply")), meta_path, "truth")
     events = []
     log = d / "capture.jsonl"
     if log.exists():
-        for line in log.read_text().splitlines():
+        for n, line in enumerate(read_text(log).splitlines(), 1):
             try:
-                events.append(json.loads(line))
+                event = json.loads(line)
             except json.JSONDecodeError:
                 break
+            if not isinstance(event, dict):
+                raise InputError(log, f"line {n}", "expected a JSON object per line")
+            if event.get("event") == "capture":
+                inside(d, event.get("image"), log, f"line {n}: image")
+            events.append(event)
     return RunRecord(d, meta, tuple(events))

@@ -68,6 +68,22 @@ class PvtApp(App[None]):
         self._initial_site, self._run_dir, self._session_path = site, run_dir, session
         self._pending_session: tuple[dict, str] | None = None  # type: ignore[type-arg]
 
+    crash: tuple[int, str] | None = None
+
+    def _handle_exception(self, error: Exception) -> None:
+        """The crash boundary: an error nothing else caught ends the app with one line and
+        an exit code from the boundary's table (never 0); PVT_DEBUG=1 keeps the traceback."""
+        import os
+
+        from pvt_app.boundary import classify
+
+        self.crash = classify(error)
+        if os.environ.get("PVT_DEBUG"):
+            super()._handle_exception(error)
+        else:
+            self._close_messages_no_wait()
+        self._return_code = self.crash[0]
+
     def _read_settings(self) -> Settings:
         try:
             return load_settings(self.settings_file)

@@ -16,7 +16,7 @@ async def test_a_raising_planner_is_reported_and_the_app_goes_on(make):
     async with app.run_test(size=SIZE) as pilot:
         await world_ready(pilot)
         await run_planner_in_app(pilot, "exploding")
-        assert "exploding: failed — exploding: RuntimeError: boom" in status_text(app)
+        assert "exploding: failed — planner 'exploding': raised RuntimeError: boom" in status_text(app)
         assert any("RuntimeError: boom" in n for n in notices(app))
         assert app.workspace.plans == []
         await run_planner_in_app(pilot, "greedy")  # still usable

@@ -31,6 +31,11 @@ class Picture(Vertical):
         if not path.is_file():
             self.query_one("#picture-caption", Static).update(f"{caption}\n(image file missing: {path})")
             return
+        from pvt_app.rover.runstate import image_problem
+
+        if problem := image_problem(path):  # a corrupt file is a caption, not a crash
+            self.query_one("#picture-caption", Static).update(f"{caption}\n({problem})")
+            return
         try:
             from textual_image.widget import Image
         except Exception as exc:  # no textual-image, or the terminal cannot be probed
