@@ -109,6 +109,21 @@ def run_command(fn: Callable[[Any], int], args: Any) -> int:
 
 
 @contextmanager
+def plugin_code(kind: str, name: str, passing: tuple[type[BaseException], ...] = ()) -> Iterator[None]:
+    """Plugin code runs in here: whatever it raises that is not one of pvt's own errors (or
+    `passing`) is a PluginFault naming it; sys.exit() inside it too."""
+    ours: tuple[type[BaseException], ...] = (InputError, OutputError, PlanError, KeyboardInterrupt, *passing)
+    try:
+        yield
+    except ours:
+        raise
+    except SystemExit as exc:
+        raise PluginFault(kind, name, f"called sys.exit({exc.code!r})") from None
+    except Exception as exc:  # noqa: BLE001 — containment is the point
+        raise PluginFault(kind, name, f"raised {type(exc).__name__}: {excerpt(str(exc), 200)}") from exc
+
+
+@contextmanager
 def reading(path: str | Path, key: str | None = None) -> Iterator[None]:
     """Anything going wrong while this file is read and checked is bad input naming it."""
     try:

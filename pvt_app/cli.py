@@ -393,7 +393,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         if value is not None:
             options[name] = value
     outcome = simulate(args.plan, args.site, args.output, driver_name=args.driver, seed=args.seed,
-                       pixels=parse_pixels(args.pixels), options=options, overwrite=args.overwrite,
+                       pixels=parse_pixels(args.pixels), options=options, overwrite=args.overwrite, resume=args.resume,
                        progress=None if args.quiet else (lambda line: print(line, file=sys.stderr)))
     faults = "".join(f"\n  fault: {f['kind']} at stop {f['stop']}: {f['message']}" for f in outcome.faults)
     print(f"{outcome.status}: {outcome.images} of {outcome.planned_images} images in {outcome.run_dir}{faults}")
@@ -618,7 +618,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--driver", default="sim", help="rover driver (default sim)")
     sp.add_argument("--option", action="append", metavar="NAME=VALUE",
                     help="a driver option (repeatable), e.g. detail=0.5 or ambient=0.02")
-    sp.add_argument("--overwrite", action="store_true", help="replace a previous run in the folder")
+    sp.add_argument("--overwrite", action="store_true", help="start again; the previous run is moved to previous/N/")
+    sp.add_argument("--resume", action="store_true", help="go on with an interrupted run from its last picture")
     sp.add_argument("-q", "--quiet", action="store_true", help="no per-image progress lines")
 
     sp = add("thresholds", cmd_thresholds, "Chapter 4 calculator: thresholds from camera, resolution and lab data")

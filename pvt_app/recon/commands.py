@@ -27,17 +27,14 @@ def parse_thresholds(text: str, source: str = "--thresholds") -> tuple[float, ..
 
 
 def run_reconstructor(name: str, run_dir: str, out_dir: str, **options: Any) -> dict[str, Any]:
-    """Look up a reconstructor plugin and run it; a failure inside the plugin becomes a
-    one-line `ReconstructionError` naming it."""
+    """Look up a reconstructor plugin and run it; a crash inside the plugin is a one-line
+    PluginFault naming it (exit 4)."""
+    from pvt_app.boundary import plugin_code
     from pvt_app.plugins import default_host
 
     plugin = default_host().get("reconstructors", name, None, "--reconstructor")
-    try:
+    with plugin_code("reconstructor", name, passing=(ReconstructionError,)):
         return plugin.reconstruct(run_dir, out_dir, **options)
-    except InputError:
-        raise
-    except Exception as exc:
-        raise ReconstructionError(f"{name}: {exc}") from exc
 
 
 class ReconstructionError(Exception):

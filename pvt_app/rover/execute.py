@@ -72,14 +72,18 @@ def utc_at(site: Any, t_s: float) -> str | None:
 
 
 def execute(mission: RoverMission, driver: Any, writer: RunLogWriter,
-            progress: Callable[[str], None] | None = None) -> RunOutcome:
-    """Drive every leg and take every view, logging as it goes."""
+            progress: Callable[[str], None] | None = None, driver_name: str = "driver") -> RunOutcome:
+    """Drive every leg and take every view, logging as it goes (on a resumed run, the views
+    already captured are skipped)."""
+    from pvt_app.boundary import plugin_code
+
     site = mission.world.site
     stops = planned_stops(mission)
     planned = sum(len(s.views) for s in stops)
     status = "complete"
     try:
-        status = _run_stops(stops, driver, writer, site, progress)
+        with plugin_code("rover driver", driver_name):
+            status = _run_stops(stops, driver, writer, site, progress)
     except KeyboardInterrupt:
         writer.finish("interrupted", planned_images=planned)
         raise
@@ -93,16 +97,20 @@ def execute(mission: RoverMission, driver: Any, writer: RunLogWriter,
 def _run_stops(stops: list[PlannedStop], driver: Any, writer: RunLogWriter, site: Any,
                progress: Callable[[str], None] | None) -> str:
     status = "complete"
+    done = writer.captured()  # (stop, face) → pictures already on disk (a resumed run)
     for ps in stops:
+        todo = [v for v in ps.views if not _take(done, v)]
         try:
-            arrival = driver.drive(ps.leg)
+            arrival = driver.drive(ps.leg)  # every leg, so the driver is where the plan says
         except RoverFault as exc:
             writer.fault(exc.fault)
             status = "fault"
             break
+        if ps.views and not todo:
+            continue  # this stop was finished before the run was interrupted: logged already
         writer.event({"event": "drive", "stop": ps.leg.stop, "from": ps.leg.from_position,
                       "to": ps.leg.to_position, "metres": ps.leg.metres, "t_s": arrival.t_s})
-        for view in ps.views:
+        for view in todo:
             try:
                 cap = driver.capture(view)
             except RoverFault as exc:
@@ -113,6 +121,15 @@ def _run_stops(stops: list[PlannedStop], driver: Any, writer: RunLogWriter, site
             if progress:
                 progress(f"stop {view.stop} face {view.face}: {name} at t = {cap.t_s:.0f} s")
     return status
+
+
+def _take(done: dict[tuple[int, int], int], view: View) -> bool:
+    """True (and one fewer left) if this view's picture was taken before a resume."""
+    key = (view.stop, view.face)
+    if done.get(key, 0) > 0:
+        done[key] -= 1
+        return True
+    return False
 
 
 def parse_pixels(text: str | None, source: str = "--pixels") -> tuple[int, int] | None:
@@ -134,8 +151,11 @@ def site_camera(site: Any, pixels: tuple[int, int] | None = None) -> PinholeCame
 
 def simulate(plan_path: str | Path, site_name: str, out: str | Path, *, driver_name: str = "sim",
              seed: int = 0, pixels: tuple[int, int] | None = None, options: dict[str, Any] | None = None,
-             overwrite: bool = False, host: Any = None, progress: Callable[[str], None] | None = None) -> RunOutcome:
-    """Load the site and plan, open the driver and execute the plan into `out`."""
+             overwrite: bool = False, host: Any = None, progress: Callable[[str], None] | None = None,
+             resume: bool = False) -> RunOutcome:
+    """Load the site and plan, open the driver and execute the plan into `out` (or, with
+    `resume`, go on with an interrupted run there from its last captured picture)."""
+    from pvt_app.boundary import plugin_code
     from pvt_app.optwind.plan import load_plan
     from pvt_app.optwind.value import score_plan
     from pvt_app.plugins import default_host
@@ -154,17 +174,20 @@ def simulate(plan_path: str | Path, site_name: str, out: str | Path, *, driver_n
         raise InputError(plan_path, "instance_hash", f"expected the hash of the instance the plan was made for ({inst.hash})")
     score = score_plan(inst, plan)
     camera = site_camera(world.site, pixels)
-    writer = RunLogWriter(out, overwrite=overwrite)
-    mission = RoverMission(world, inst, plan, score, camera, seed, options, writer.dir)
-    planned_stops(mission)  # refuses unreachable legs before anything is written
     meta = {"site": str(Path(loaded.path).resolve()), "plan": str(Path(plan_path).resolve()),
             "instance_hash": inst.hash, "driver": driver_name, "seed": seed}
-    driver = plugin.open(mission)
+    writer = RunLogWriter(out, overwrite=overwrite, resume=meta if resume else None)
+    mission = RoverMission(world, inst, plan, score, camera, seed, options, writer.dir)
+    planned_stops(mission)  # refuses unreachable legs before anything is written
+    with plugin_code("rover driver", driver_name):
+        driver = plugin.open(mission)
+        described = driver.describe()
     try:
-        writer.begin({**meta, **driver.describe()}, camera)
-        return execute(mission, driver, writer, progress)
+        writer.begin({**meta, **described}, camera)
+        return execute(mission, driver, writer, progress, driver_name)
     finally:
-        driver.close()
+        with plugin_code("rover driver", driver_name):
+            driver.close()
 
 
 def _checked_options(plugin: Any, given: dict[str, Any]) -> dict[str, Any]:

@@ -62,34 +62,67 @@ def pose_from_colmap(q: Any, t: Any) -> tuple[np.ndarray, np.ndarray]:
 class RunLogWriter:
     """Writes one run directory as the run goes."""
 
-    def __init__(self, run_dir: str | Path, overwrite: bool = False) -> None:
-        """Check the folder (new, empty, or a previous run with `overwrite`); nothing is
-        written until `begin`."""
+    def __init__(self, run_dir: str | Path, overwrite: bool = False, resume: dict[str, Any] | None = None) -> None:
+        """Check the folder (new, empty, or a previous run with `overwrite`, which moves it
+        aside into previous/N/); nothing is written until `begin`. `resume` (the new run's
+        site/plan/seed/driver fields) goes on with the interrupted run there instead."""
         self.dir = Path(run_dir)
-        if self.dir.exists() and not self.dir.is_dir():
-            raise InputError(self.dir, None, "expected a folder for the run, not a file")
-        if self.dir.exists() and any(self.dir.iterdir()):
-            if not all(p.name in RUN_FILES for p in self.dir.iterdir()):
-                raise InputError(self.dir, None, "expected an empty folder (or a previous run to replace with --overwrite)")
-            if not overwrite:
-                raise InputError(self.dir, None, "already holds a run; choose another folder or pass --overwrite")
-            _remove_run(self.dir)
         self.meta: dict[str, Any] = {}
         self.poses: list[tuple[str, tuple[float, float, float, float], np.ndarray]] = []
         self.names: set[str] = set()
         self.camera: PinholeCamera | None = None
         self._log: Any = None
+        self._done: dict[tuple[int, int], int] = {}
+        if resume is not None:
+            self._resume(resume)
+            return
+        if self.dir.exists() and not self.dir.is_dir():
+            raise InputError(self.dir, None, "expected a folder for the run, not a file")
+        if self.dir.exists() and any(self.dir.iterdir()):
+            if not all(p.name in (*RUN_FILES, PREVIOUS) for p in self.dir.iterdir()):
+                raise InputError(self.dir, None, "expected an empty folder (or a previous run to replace with --overwrite)")
+            if any(p.name in RUN_FILES for p in self.dir.iterdir()):
+                if not overwrite:
+                    raise InputError(self.dir, None, "already holds a run; choose another folder, "
+                                     "--resume it, or pass --overwrite (the old run is moved to previous/)")
+                _move_aside(self.dir)
+
+    def _resume(self, fields: dict[str, Any]) -> None:
+        from pvt_app.rover.runstate import resumable
+
+        record = read_run(self.dir)
+        resumable(record.meta, fields, self.dir / "run.json")
+        self.meta = record.meta
+        # A kill can cut the last log line: keep the whole lines only, then append after them.
+        write_text_atomic(self.dir / "capture.jsonl", "".join(json.dumps(e) + "\n" for e in record.events))
+        for cap in record.captures:
+            name = str(cap["image"]).removeprefix("images/")
+            if not (self.dir / "images" / name).is_file():
+                continue  # logged but its file is gone: take it again
+            self.names.add(name)
+            self.poses.append((name, *colmap_pose(cap["center"], cap["R_cam_to_world"])))
+            key = (int(cap["stop"]), int(cap["face"]))
+            self._done[key] = self._done.get(key, 0) + 1
+
+    def captured(self) -> dict[tuple[int, int], int]:
+        """(stop, face) → how many of its pictures a resumed run already has."""
+        return dict(self._done)
 
     def begin(self, meta: dict[str, Any], camera: PinholeCamera) -> None:
-        """Create the folders, an empty log, run.json (status 'running') and empty pose files."""
-        (self.dir / "images").mkdir(parents=True, exist_ok=True)
-        (self.dir / "poses").mkdir(parents=True, exist_ok=True)
-        self._log = open(self.dir / "capture.jsonl", "w")  # noqa: SIM115 — kept open for the run
-        self.camera = camera
+        """Create the folders, an empty log, run.json (status 'running') and empty pose files
+        (a resumed run keeps its log and appends)."""
         from pvt_app.rover.runstate import owner
 
-        self.meta = {"format": RUN_FORMAT, **meta, "camera": camera.to_json(), "status": "running", **owner(),
-                     "fault": None, "faults": [], "images": 0}
+        (self.dir / "images").mkdir(parents=True, exist_ok=True)
+        (self.dir / "poses").mkdir(parents=True, exist_ok=True)
+        resumed = bool(self.meta)
+        self._log = open(self.dir / "capture.jsonl", "a" if resumed else "w")  # noqa: SIM115 — kept open for the run
+        self.camera = camera
+        if resumed:
+            self.meta.update(status="running", images=len(self.poses), resumed=self.meta.get("resumed", 0) + 1, **owner())
+        else:
+            self.meta = {"format": RUN_FORMAT, **meta, "camera": camera.to_json(), "status": "running", **owner(),
+                         "fault": None, "faults": [], "images": 0}
         write_json_atomic(self.dir / "run.json", self.meta)
         self._write_poses()
 
@@ -148,15 +181,21 @@ class RunLogWriter:
         write_text_atomic(self.dir / "poses" / "points3D.txt", POINTS3D_TXT)
 
 
-def _remove_run(run_dir: Path) -> None:
-    import shutil
+PREVIOUS = "previous"
 
+
+def _move_aside(run_dir: Path) -> Path:
+    """Move a previous run's files into previous/N/ (nothing captured is deleted)."""
+    root = run_dir / PREVIOUS
+    n = 1
+    while (root / str(n)).exists():
+        n += 1
+    target = root / str(n)
+    target.mkdir(parents=True)
     for name in RUN_FILES:
-        path = run_dir / name
-        if path.is_dir():
-            shutil.rmtree(path)
-        elif path.exists():
-            path.unlink()
+        if (run_dir / name).exists():
+            (run_dir / name).rename(target / name)
+    return target
 
 
 # ---------------------------------------------------------------------------------------

@@ -68,3 +68,16 @@ def image_problem(path: Path, max_pixels: int = 50_000_000) -> str | None:
     except Exception as exc:  # noqa: BLE001 — PIL raises many kinds for a bad file
         return f"unreadable image {path.name}: {excerpt(str(exc), 80)}"
     return None
+
+
+def resumable(meta: dict[str, Any], fields: dict[str, Any], source: Path) -> None:
+    """Refuse to resume a run made from another plan, seed or driver, or one still going."""
+    status = effective_status(meta)
+    if status == "running":
+        raise InputError(source, "status", f"the run is still running (pid {meta.get('pid')}); stop it first")
+    if status == "complete":
+        raise InputError(source, "status", "the run is complete; nothing to resume")
+    for key in ("instance_hash", "seed", "driver"):
+        if meta.get(key) != fields.get(key):
+            raise InputError(source, key, f"the run was made with {excerpt(meta.get(key), 40)}, "
+                             f"not {excerpt(fields.get(key), 40)}; resume with the same plan, seed and driver")
