@@ -63,7 +63,7 @@ class _Server:
 
         self._log = tempfile.TemporaryFile()  # noqa: SIM115 (lives as long as the server)
         self.proc = subprocess.Popen(
-            [sys.executable, "-u", "-m", "pvt_app.viewer.server"],
+            [sys.executable, "-u", "-m", "pvt_app.viewer.server", "--parent", str(os.getpid())],
             stdout=subprocess.PIPE, stderr=self._log, stdin=subprocess.DEVNULL, start_new_session=True,
         )
         lines = self._read_announcement()

@@ -6,7 +6,7 @@ interface; it can also open a public ngrok tunnel. This module runs the same bri
 tree, websocket handler, static viewer files) with both sockets on 127.0.0.1 and ports the
 kernel chooses, so two sessions never race for port 7000.
 
-Run as `python -m pvt_app.viewer.server`; it prints `zmq_url=…` and `web_url=…` lines and
+Run as `python -m pvt_app.viewer.server [--parent PID]`; it prints `zmq_url=…` and `web_url=…` lines and
 serves until killed.
 """
 
@@ -42,6 +42,8 @@ def _loopback_bridge():  # type: ignore[no-untyped-def]
     from meshcat.servers.tree import SceneTree
     from meshcat.servers.zmqserver import ZMQWebSocketBridge
 
+    from pvt_app.viewer.guard import LoopbackOnly
+
     class LoopbackBridge(ZMQWebSocketBridge):
         """meshcat's bridge with its sockets bound to HOST and kernel-chosen ports."""
 
@@ -53,7 +55,7 @@ def _loopback_bridge():  # type: ignore[no-untyped-def]
             self.zmq_socket, self.zmq_stream, _ = self.setup_zmq(f"tcp://{HOST}:*")
             self.zmq_url = self.zmq_socket.getsockopt(zmq.LAST_ENDPOINT).decode()
             sockets = tornado.netutil.bind_sockets(0, address=HOST)
-            self.http_server = tornado.httpserver.HTTPServer(self.app)
+            self.http_server = tornado.httpserver.HTTPServer(LoopbackOnly(self.app))
             self.http_server.add_sockets(sockets)
             self.fileserver_port = sockets[0].getsockname()[1]
             self.web_url = f"http://{HOST}:{self.fileserver_port}/static/"
@@ -62,8 +64,14 @@ def _loopback_bridge():  # type: ignore[no-untyped-def]
     return LoopbackBridge()
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
+    """`--parent PID`: serve only while that process lives (the viewer passes its own pid)."""
+    args = sys.argv[1:] if argv is None else argv
     bridge = _loopback_bridge()
+    if "--parent" in args:
+        from pvt_app.viewer.guard import watch_parent
+
+        watch_parent(int(args[args.index("--parent") + 1]), bridge.ioloop)
     print(f"zmq_url={bridge.zmq_url}", flush=True)
     print(f"web_url={bridge.web_url}", flush=True)
     with contextlib.suppress(KeyboardInterrupt):
