@@ -74,8 +74,17 @@ def classify(exc: BaseException) -> tuple[int, str]:
                        "(run with --debug for the traceback, and please report it)")
 
 
+MAX_LINE = 400  # a message quotes a short excerpt of the input, never all of it
+
+
 def guard(body: Callable[[], int], *, debug: bool = False) -> int:
     """Run `body` and turn whatever it raises into one line on stderr and an exit code."""
+    import logging
+
+    root = logging.getLogger()
+    if not debug and not root.handlers:
+        # Libraries (fastkml, …) log an error before raising it; the boundary's line says it.
+        root.addHandler(logging.NullHandler())
     try:
         return int(body())
     except BrokenPipeError:
@@ -94,7 +103,8 @@ def _report(exc: BaseException, debug: bool) -> int:
     code, line = classify(exc)
     if debug:
         traceback.print_exception(exc)
-    print(f"pvt: {line}", file=sys.stderr)
+    line = " ".join(line.split())  # one line, whatever the message held
+    print(f"pvt: {line if len(line) <= MAX_LINE else line[:MAX_LINE - 1] + '…'}", file=sys.stderr)
     return code
 
 
@@ -124,11 +134,13 @@ def plugin_code(kind: str, name: str, passing: tuple[type[BaseException], ...] =
 
 
 @contextmanager
-def reading(path: str | Path, key: str | None = None) -> Iterator[None]:
-    """Anything going wrong while this file is read and checked is bad input naming it."""
+def reading(path: str | Path, key: str | None = None, passing: tuple[type[BaseException], ...] = ()) -> Iterator[None]:
+    """Anything going wrong while this file is read and checked is bad input naming it
+    (except pvt's own errors and `passing`: a reader's own, already clear, problems)."""
+    ours: tuple[type[BaseException], ...] = (InputError, OutputError, PlanError, KeyboardInterrupt, SystemExit, *passing)
     try:
         yield
-    except (InputError, OutputError, PluginFault, PlanError, KeyboardInterrupt, SystemExit):
+    except ours:
         raise
     except UnicodeDecodeError as exc:
         raise InputError(path, key, f"expected UTF-8 text, got byte 0x{exc.object[exc.start]:02x} at offset {exc.start}") from None

@@ -57,12 +57,19 @@ class StrictLoader(yaml.SafeLoader):
     def construct_yaml_str(self, node: Any) -> str:
         # A number field given the text "inf" would become infinite in pydantic's lax mode.
         value = super().construct_yaml_str(node)
-        if _NON_FINITE.match(value):
+        if _non_finite(value):
             raise _Refused(node.start_mark, f"expected a finite number, got {excerpt(value, 30)}")
         return value
 
 
-_NON_FINITE = re.compile(r"^\s*[+-]?(?:inf|infinity|nan)\s*$", re.IGNORECASE)
+def _non_finite(text: str) -> bool:
+    """'inf', 'nan', '1e999': text that a number field would read as a non-finite number."""
+    if len(text) > 400:
+        return False
+    try:
+        return not math.isfinite(float(text))
+    except ValueError:
+        return False
 StrictLoader.add_constructor("tag:yaml.org,2002:str", StrictLoader.construct_yaml_str)
 StrictLoader.add_implicit_resolver(_BOOL, re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
 StrictLoader.add_constructor("tag:yaml.org,2002:float", StrictLoader.construct_yaml_float)

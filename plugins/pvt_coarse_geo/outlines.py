@@ -44,16 +44,22 @@ class OutlineProblem(ValueError):
 def read_outline_file(path: Path, feature: str | None) -> GeoRing:
     """The one outline in a KML (.kml) or GeoJSON (.geojson, .json) file; `feature` picks a
     Placemark or Feature by name when the file holds several."""
+    from pvt_app.boundary import reading
+
     suffix = path.suffix.lower()
     if not path.is_file():
         raise OutlineProblem(f"no such file: {path}")
-    if suffix == ".kml":
-        rings = _kml_rings(path)
-    elif suffix in (".geojson", ".json"):
-        rings = _geojson_rings(path)
-    else:
-        raise OutlineProblem(f"expected a .kml, .geojson or .json file, got {path.name}")
-    return _pick(rings, feature, path)
+    try:
+        with reading(path, passing=(OutlineProblem,)):  # a truncated KML, odd GeoJSON: bad input naming it
+            if suffix == ".kml":
+                rings = _kml_rings(path)
+            elif suffix in (".geojson", ".json"):
+                rings = _geojson_rings(path)
+            else:
+                raise OutlineProblem(f"expected a .kml, .geojson or .json file, got {path.name}")
+            return _pick(rings, feature, path)
+    except OutlineProblem as problem:
+        raise _named(path, problem) from None
 
 
 def ring_from_points(points: list[Any]) -> GeoRing:
@@ -223,3 +229,9 @@ def _fmt(p: np.ndarray) -> str:
 
 def as_input_error(problem: OutlineProblem, source: str, key: str) -> InputError:
     return InputError(source, key, str(problem))
+
+
+def _named(path: Path, problem: OutlineProblem) -> OutlineProblem:
+    """The problem with the outline file's name in front (the site names only its key)."""
+    text = str(problem)
+    return problem if path.name in text else OutlineProblem(f"{path.name}: {text}")

@@ -36,6 +36,13 @@ class Raster:
 
 
 def read_raster(path: Path, spacing_m: float | None, nodata: float | None, lat_deg: float, body: str) -> Raster:
+    from pvt_app.boundary import reading
+
+    with reading(path, passing=(RasterProblem,)):  # a truncated or odd TIFF: bad input naming it
+        return _read_raster(path, spacing_m, nodata, lat_deg, body)
+
+
+def _read_raster(path: Path, spacing_m: float | None, nodata: float | None, lat_deg: float, body: str) -> Raster:
     if not path.is_file():
         raise RasterProblem(f"no such file: {path}")
     suffix = path.suffix.lower()
@@ -91,6 +98,8 @@ def _read_geotiff(path: Path, spacing_m: float | None, lat_deg: float, body: str
         with contextlib.suppress(ValueError):  # an unreadable no-data tag marks nothing
             heights[heights == float(str(nodata.value).strip("\x00 "))] = np.nan
     scale = pixel_scale.value if pixel_scale is not None else None
+    if scale is not None and not all(np.isfinite(float(v)) and float(v) > 0 for v in tuple(scale)[:2]):
+        raise RasterProblem(f"{path.name}: expected a positive, finite ModelPixelScale, got {tuple(scale)[:2]}")
     if scale is None:
         if spacing_m is None:
             raise RasterProblem(f"{path.name} has no ModelPixelScale tag; give coarse_model.spacing_m")

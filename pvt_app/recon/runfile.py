@@ -64,14 +64,22 @@ def load_run(path: str | Path) -> Run:
     crash is ignored) and check what a reconstruction needs; raise InputError naming the
     file and key for anything wrong. Captures whose image file is missing are left out (a
     fault may cut a run short)."""
+    from pvt_app.boundary import reading
     from pvt_app.rover.runlog import read_run
 
     record = read_run(path)
+    with reading(record.dir / "run.json"):  # a field of the wrong shape: bad input naming the file
+        return _checked(record)
+
+
+def _checked(record: Any) -> Run:
     root, meta = record.dir, record.meta
     meta_path = root / "run.json"
     camera = _need(meta, "camera", meta_path, "the camera intrinsics")
     for key in ("width", "height", "fx", "fy", "cx", "cy"):
-        _need(camera, key, meta_path, f"camera.{key} (a number)")
+        value = _need(camera, key, meta_path, f"camera.{key} (a number)")
+        if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+            raise InputError(str(meta_path), f"camera.{key}", f"expected a positive number, got {str(value)[:40]!r}")
     if not (root / "capture.jsonl").is_file():
         raise InputError(str(root / "capture.jsonl"), None, "missing; expected the capture log of the run")
     truth = root / str(meta.get("truth", "truth.ply"))
