@@ -25,7 +25,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from pvt_app.errors import InputError, OutputError, PlanError, PluginFault, excerpt
+from pvt_app.errors import InputError, OutputError, PlanError, PluginFault, shorten
 
 OK, NO_RESULT, BAD_INPUT, OUTPUT_FAILED, PLUGIN_FAULT, INTERRUPTED = 0, 1, 2, 3, 4, 130
 EXIT_CODES = {OK: "done", NO_RESULT: "ran but produced no result", BAD_INPUT: "bad input",
@@ -70,7 +70,7 @@ def classify(exc: BaseException) -> tuple[int, str]:
         return BAD_INPUT, f"error: input is not UTF-8 text (byte {exc.start})"
     if isinstance(exc, SystemExit):
         return PLUGIN_FAULT, f"plugin fault: something called sys.exit({exc.code!r}) before the command finished"
-    return NO_RESULT, (f"internal error: {type(exc).__name__}: {excerpt(str(exc), 160)} "
+    return NO_RESULT, (f"internal error: {type(exc).__name__}: {shorten(str(exc), 160)} "
                        "(run with --debug for the traceback, and please report it)")
 
 
@@ -130,7 +130,7 @@ def plugin_code(kind: str, name: str, passing: tuple[type[BaseException], ...] =
     except SystemExit as exc:
         raise PluginFault(kind, name, f"called sys.exit({exc.code!r})") from None
     except Exception as exc:  # noqa: BLE001 — containment is the point
-        raise PluginFault(kind, name, f"raised {type(exc).__name__}: {excerpt(str(exc), 200)}") from exc
+        raise PluginFault(kind, name, f"raised {type(exc).__name__}: {shorten(str(exc), 200)}") from exc
 
 
 @contextmanager
@@ -157,7 +157,7 @@ def reading(path: str | Path, key: str | None = None, passing: tuple[type[BaseEx
     except RecursionError:
         raise InputError(path, key, "nested too deeply") from None
     except Exception as exc:  # noqa: BLE001 — a parser's internal error is still bad input
-        raise InputError(path, key, f"could not be read ({type(exc).__name__}: {excerpt(str(exc), 120)})") from None
+        raise InputError(path, key, f"could not be read ({type(exc).__name__}: {shorten(str(exc), 120)})") from None
 
 
 def read_text(path: str | Path, key: str | None = None) -> str:

@@ -68,3 +68,9 @@ def excerpt(value: object, limit: int = 60) -> str:
     """A short repr for messages: input may be huge (an expanded YAML, a 5000-digit number)."""
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def shorten(text: str, limit: int = 160) -> str:
+    """Message text cut to `limit` characters (an exception's text may quote its input)."""
+    text = " ".join(text.split())
+    return text if len(text) <= limit else text[: limit - 1] + "…"

@@ -12,7 +12,7 @@ from typing import Any
 import yaml
 
 from pvt_app.boundary import reading
-from pvt_app.errors import InputError, excerpt
+from pvt_app.errors import InputError, excerpt, shorten
 
 MAX_NODES = 200_000  # expanded YAML nodes (scalars, lists, mappings) in one file
 _BOOL = "tag:yaml.org,2002:bool"
@@ -107,7 +107,7 @@ def load_yaml(text: str, source: str | Path) -> Any:
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None)
             where = f"line {mark.line + 1}" if mark is not None else None
-            problem = getattr(exc, "problem", None) or excerpt(str(exc), 120)
+            problem = getattr(exc, "problem", None) or shorten(str(exc), 120)
             raise InputError(source, where, f"expected valid YAML ({problem})") from None
 
 

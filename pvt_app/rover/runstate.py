@@ -14,7 +14,7 @@ import socket
 from pathlib import Path
 from typing import Any
 
-from pvt_app.errors import InputError, excerpt
+from pvt_app.errors import InputError, excerpt, shorten
 
 
 def inside(root: Path, rel: Any, source: Path | str, key: str) -> Path:
@@ -66,7 +66,7 @@ def image_problem(path: Path, max_pixels: int = 50_000_000) -> str | None:
                 return f"image too large: {image.width}×{image.height}"
             image.load()
     except Exception as exc:  # noqa: BLE001 — PIL raises many kinds for a bad file
-        return f"unreadable image {path.name}: {excerpt(str(exc), 80)}"
+        return f"unreadable image {path.name}: {shorten(str(exc), 80)}"
     return None
 
 

@@ -81,6 +81,7 @@ class PvtApp(App[None]):
         if os.environ.get("PVT_DEBUG"):
             super()._handle_exception(error)
         else:
+            self._exception_event.set()  # wake whatever waits for the app to settle (run_test)
             self._close_messages_no_wait()
         self._return_code = self.crash[0]
 

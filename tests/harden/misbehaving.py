@@ -20,6 +20,7 @@ class IgnoresCancel(_Base):
     name = "ignores-cancel"
 
     def plan(self, instance: Instance, request: PlanRequest) -> Plan:
+        print("planning", flush=True)  # a test waits for this before pressing Ctrl-C
         time.sleep(60)
         return Plan(())
 

@@ -42,7 +42,8 @@ def plan_path(tmp_path_factory: pytest.TempPathFactory) -> Path:
 # The run in a child process whose simulated camera takes 0.3 s more per picture, so that
 # there is time to stop it between two pictures (the test wraps the driver; pvt has no hook).
 SLOW_RUN = """
-import sys, time
+import signal, sys, time
+signal.signal(signal.SIGINT, signal.default_int_handler)  # as at a terminal, even if our parent ignores it
 from pvt_rover_sim.driver import SimDriver
 from pvt_app.cli import main
 capture = SimDriver.capture
