@@ -32,12 +32,14 @@ from pvt_app.optwind.thresholds import ComponentThresholds, Thresholds, VectorTh
 FORMAT = "optwind/1"
 NonNeg = Annotated[float, Field(ge=0.0)]
 Pos = Annotated[float, Field(gt=0.0)]
+MAX_SCORE = 1e6  # per view and per face: sums over every face stay finite
+ScoreValue = Annotated[float, Field(gt=0.0, le=MAX_SCORE)]
 Deg = Annotated[float, Field(gt=-90.0, lt=90.0)]
 AngleXY = tuple[Deg, Deg]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class DivisionsSpec(_Strict):
@@ -54,8 +56,8 @@ class PositionsSpec(_Strict):
 
 
 class FaceSpec(_Strict):
-    step: Pos = 0.5
-    cap: Pos = 1.0
+    step: ScoreValue = 0.5
+    cap: ScoreValue = 1.0
     name: str | None = None
 
 

@@ -12,6 +12,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
 from pvt_app.limits import Limits
+from pvt_app.optwind.instance import ScoreValue
 from pvt_app.optwind.thresholds import PRESETS, ComponentThresholds, VectorThresholds
 
 # No bare "m": everywhere else in a site file `_m` means metres.
@@ -167,8 +168,8 @@ class Camera(_Strict):
 
 
 class Scores(_Strict):
-    step: Positive = 0.5
-    cap: Positive = 1.0
+    step: ScoreValue = 0.5
+    cap: ScoreValue = 1.0
 
 
 class Failure(_Strict):
