@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from types import ModuleType
 from typing import Any
 
 from pvt_app.errors import InputError
@@ -12,7 +14,7 @@ from pvt_app.interfaces import Option, PlannerPlugin, PlanRequest
 from pvt_app.optwind.instance import Instance, instance_from_dict
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import PlanScore, score_plan
-from pvt_app.planning.supervisor import check_score, supervise
+from pvt_app.planning.supervisor import check_score, supervise, supervise_process
 from pvt_app.plugins import PluginHost, default_host
 
 
@@ -101,9 +103,13 @@ def run_planner(
     progress: Callable[[float, str], None] | None = None,
     cancelled: Callable[[], bool] | None = None,
     host: PluginHost | None = None,
+    isolation: str | None = None,
 ) -> PlanResult:
     """Plan under the supervisor (planning/supervisor.py), then score with `score_plan`. A
-    planner that raises, overruns or returns garbage is a PluginFault naming it."""
+    planner that raises, overruns or returns garbage is a PluginFault naming it. `isolation`
+    'process' (default: $PVT_PLANNER_ISOLATION, else 'thread') runs it in a child process
+    that is killed if it ignores its limit; in a thread it is abandoned instead."""
+    isolation = isolation or os.environ.get("PVT_PLANNER_ISOLATION", "thread")
     if isinstance(spec, str):
         spec, planner = parse_spec(spec, host)
     else:
@@ -116,7 +122,12 @@ def run_planner(
         return planner.plan(copy, request)
 
     clock = time.perf_counter()
-    plan = supervise(spec.label, call, inst, time_limit_s=time_limit_s, cancelled=cancelled)
+    if isolation == "process":
+        extra = tuple(m.__name__ for m in (host.extra if host else ()) if isinstance(m, ModuleType))
+        plan = supervise_process(spec.label, spec.label, inst, seed=seed, time_limit_s=time_limit_s,
+                                 cancelled=cancelled, locked=locked, plugins=extra)
+    else:
+        plan = supervise(spec.label, call, inst, time_limit_s=time_limit_s, cancelled=cancelled)
     seconds = time.perf_counter() - clock
     plan = replace(plan, planner=spec.label, instance_hash=inst.hash)
     score = score_plan(inst, plan)  # the caller's instance: the planner's copy may be changed

@@ -121,3 +121,73 @@ def check_score(label: str, score: Any) -> None:
         number = getattr(score, name, None)
         if isinstance(number, float) and not math.isfinite(number):
             raise PluginFault("planner", label, f"its plan scores {name} = {number}")
+
+
+def supervise_process(label: str, spec_text: str, inst: Instance, *, seed: int, time_limit_s: float | None,
+                      cancelled: Callable[[], bool] | None, locked: tuple[Stop, ...] = (),
+                      plugins: tuple[str, ...] = (), grace_s: float = GRACE_S) -> Plan:
+    """The planner in a plain child process (planning/child.py): asked to stop by SIGTERM,
+    killed `grace_s` later. Not a multiprocessing child: a Dask worker may start it too."""
+    import json
+    import signal
+    import subprocess
+    import sys
+
+
+    request = {"planner": spec_text, "instance": inst.to_json(), "seed": seed, "time_limit_s": time_limit_s,
+               "locked": [[s.node, list(s.faces), s.locked] for s in locked], "plugins": list(plugins)}
+    # The child starts with SIGTERM blocked (a mask survives exec) and unblocks it once its
+    # handler is in place: a stop asked for while it is still importing is not a kill.
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM})
+    try:
+        proc = subprocess.Popen([sys.executable, "-m", "pvt_app.planning.child"], stdin=subprocess.PIPE,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGTERM})
+    started, asked = time.monotonic(), None
+    pending: str | None = json.dumps(request)
+    try:
+        while True:
+            try:
+                out, err = proc.communicate(pending, timeout=POLL_S)
+                break
+            except subprocess.TimeoutExpired:
+                pending = None
+            over = time_limit_s is not None and time.monotonic() - started >= time_limit_s
+            if asked is None and (over or (cancelled is not None and cancelled())):
+                asked = time.monotonic()
+                proc.send_signal(signal.SIGTERM)
+            if asked is not None and time.monotonic() - asked > grace_s:
+                proc.kill()
+                proc.communicate()
+                raise PluginFault("planner", label, f"did not stop within {grace_s:g} s of being asked "
+                                  f"(time limit {time_limit_s} s); its process was killed, no plan")
+    except BaseException:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+        raise
+    return _child_result(label, out, err, proc.returncode, inst)
+
+
+def _child_result(label: str, out: str, err: str, code: int, inst: Instance) -> Plan:
+    import json
+
+    from pvt_app.planning.child import MARK
+
+    lines = [line[len(MARK):] for line in out.splitlines() if line.startswith(MARK)]
+    if not lines:
+        why = err.strip().splitlines()[-1][:200] if err.strip() else "no output"
+        raise PluginFault("planner", label, f"its process ended (exit {code}) without a plan: {why}")
+    doc = json.loads(lines[-1])
+    if "error" in doc:
+        if doc["error"] == "InputError":
+            raise InputError(None, f"planner {label!r}", doc["message"])
+        if doc["error"] == "PlanError":
+            raise PlanError(doc["message"])
+        raise PluginFault("planner", label, doc["message"])
+    try:
+        stops = tuple(Stop(n, tuple(f), bool(lk)) for n, f, lk in doc["stops"])
+    except (TypeError, ValueError):
+        raise PluginFault("planner", label, "returned stops that are not (node, faces, locked)") from None
+    return validate_plan(label, Plan(stops, None, None, doc.get("meta") or {}), inst)

@@ -35,19 +35,54 @@ def inst():
     ("garbage", "returned dict, not a Plan"),
     ("raises", "raised ZeroDivisionError: oops"),
 ])
-def test_a_misbehaving_planner_is_a_plugin_fault_naming_it(host, inst, name, says):
+@pytest.mark.parametrize("isolation", ["thread", "process"])
+def test_a_misbehaving_planner_is_a_plugin_fault_naming_it(host, inst, name, says, isolation):
     with pytest.raises(PluginFault) as caught:
-        run_planner(name, inst, host=host, time_limit_s=5)
+        run_planner(name, inst, host=host, time_limit_s=5, isolation=isolation)
     code, line = boundary.classify(caught.value)
     assert code == boundary.PLUGIN_FAULT == 4
     assert line.startswith(f"plugin fault: planner {name!r}: ") and says in line
 
 
-def test_a_planner_that_ignores_the_limit_is_stopped(host, inst):
+@pytest.mark.parametrize("isolation", ["thread", "process"])
+def test_a_planner_that_ignores_the_limit_is_stopped(host, inst, isolation):
     clock = time.monotonic()
     with pytest.raises(PluginFault, match="'ignores-cancel': did not stop within"):
-        run_planner("ignores-cancel", inst, host=host, time_limit_s=0.5)
+        run_planner("ignores-cancel", inst, host=host, time_limit_s=0.5, isolation=isolation)
     assert time.monotonic() - clock < 30  # it sleeps 60 s: it was not waited for
+
+
+def test_in_a_process_the_planner_is_killed(host, inst):
+    import subprocess
+
+    before = set(_children())
+    with pytest.raises(PluginFault, match="its process was killed"):
+        run_planner("ignores-cancel", inst, host=host, cancelled=lambda: True, isolation="process")
+    assert set(_children()) <= before  # no planner process left behind
+    assert subprocess.run(["true"]).returncode == 0
+
+
+def _children() -> list[int]:
+    import os
+    from pathlib import Path
+
+    me = str(os.getpid())
+    out = []
+    for status in Path("/proc").glob("[0-9]*/status"):
+        try:
+            fields = dict(line.split(":\t", 1) for line in status.read_text().splitlines() if ":\t" in line)
+        except OSError:
+            continue
+        if fields.get("PPid", "").strip() == me and fields.get("State", "").strip()[:1] != "Z":
+            out.append(int(status.parent.name))
+    return out
+
+
+@pytest.mark.parametrize("isolation", ["thread", "process"])
+def test_a_good_planner_gives_the_same_plan_either_way(inst, isolation):
+    result = run_planner("greedy", inst, time_limit_s=30, isolation=isolation)
+    assert result.plan.stops == run_planner("greedy", inst, time_limit_s=30).plan.stops
+    assert result.score.feasible
 
 
 def test_a_planner_that_ignores_a_cancel_is_stopped(host, inst):
@@ -55,9 +90,10 @@ def test_a_planner_that_ignores_a_cancel_is_stopped(host, inst):
         run_planner("ignores-cancel", inst, host=host, cancelled=lambda: True)
 
 
-def test_zeroing_the_distances_does_not_change_the_score(host, inst):
+@pytest.mark.parametrize("isolation", ["thread", "process"])
+def test_zeroing_the_distances_does_not_change_the_score(host, inst, isolation):
     before = inst.dist.copy()
-    result = run_planner("zeroes-dist", inst, host=host, time_limit_s=5)
+    result = run_planner("zeroes-dist", inst, host=host, time_limit_s=5, isolation=isolation)
     assert (inst.dist == before).all()
     start = inst.spec.positions.start
     assert result.score.path_length_m == pytest.approx(before[start, (start + 3) % inst.n_positions])
