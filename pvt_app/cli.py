@@ -645,9 +645,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     boundary.register(ReconstructionError, boundary.NO_RESULT, "reconstruction failed")
     words = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in words
+    previous = os.environ.get("PVT_DEBUG")
     if debug:
         os.environ["PVT_DEBUG"] = "1"  # the app and child processes keep tracebacks too
-    return boundary.guard(lambda: _dispatch(argv, [w for w in words if w != "--debug"]), debug=debug)
+    try:
+        return boundary.guard(lambda: _dispatch(argv, [w for w in words if w != "--debug"]), debug=debug)
+    finally:
+        if debug and previous is None:
+            del os.environ["PVT_DEBUG"]
 
 
 def _dispatch(argv: Sequence[str] | None, words: list[str]) -> int:

@@ -62,7 +62,7 @@ def _iso_text(value: Any) -> Any:
         try:
             datetime.fromisoformat(value.replace("Z", "+00:00"))
         except ValueError:
-            raise ValueError(f"expected an ISO-8601 UTC time such as 2027-01-13T12:00:00Z, got {value[:40]!r}") from None
+            raise ValueError(f"expected an ISO-8601 UTC date-time, got {value[:40]!r}") from None
     return value
 
 
