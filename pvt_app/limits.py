@@ -21,7 +21,7 @@ class Limits(BaseModel):
     divisions: Count = 1_000
     nodes: Count = 200_000  # divisions × positions: the planners' graph
     views: Count = 50_000_000  # nodes × faces: the threshold tables
-    dem_cells: Count = 25_000_000
+    dem_cells: Count = 25_000_000  # samples a DEM reader reads from its file (pvt_coarse_geo.rasters)
     image_pixels: Count = 50_000_000  # camera width × height
 
 

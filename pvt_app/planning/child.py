@@ -22,7 +22,7 @@ def _answer(doc: dict[str, Any]) -> None:
 
 
 def _plan(request: dict[str, Any], stop: list[bool]) -> Any:
-    from pvt_app.interfaces import PlanRequest
+    from pvt_app.optwind.contract import PlanRequest
     from pvt_app.optwind.instance import instance_from_dict
     from pvt_app.optwind.plan import Stop
     from pvt_app.planning.run import parse_spec, with_defaults
@@ -33,7 +33,7 @@ def _plan(request: dict[str, Any], stop: list[bool]) -> Any:
     inst = instance_from_dict(request["instance"], "<supervisor>")
     locked = tuple(Stop(int(n), tuple(f), bool(lk)) for n, f, lk in request["locked"])
     plan_request = PlanRequest(with_defaults(planner, spec.options), inst.spec.positions.start, request["seed"],
-                               request["time_limit_s"], None, lambda: stop[0], locked)
+                               request["time_limit_s"], None, lambda: stop[0], locked, host.planners())
     return planner.plan(inst, plan_request)
 
 

@@ -10,12 +10,12 @@ from types import ModuleType
 from typing import Any
 
 from pvt_app.errors import InputError
-from pvt_app.interfaces import Option, PlannerPlugin, PlanRequest
+from pvt_app.optwind.contract import Option, PlannerPlugin, PlanRequest
 from pvt_app.optwind.instance import Instance, instance_from_dict
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import PlanScore, score_plan
 from pvt_app.planning.supervisor import check_score, supervise, supervise_process
-from pvt_app.plugins import PluginHost, default_host
+from pvt_app.plugins import PLANNERS, PluginHost, default_host
 
 
 @dataclass(frozen=True)
@@ -30,7 +30,7 @@ class PlannerSpec:
 def parse_spec(text: str, host: PluginHost | None = None) -> tuple[PlannerSpec, PlannerPlugin]:
     host = host or default_host()
     name, *parts = text.strip().split(":")
-    planner = host.get("planners", name, None, f"planner {text!r}")
+    planner = host.one(PLANNERS, name, None, f"planner {text!r}")
     declared = {o.name: o for o in planner.options}
     options: dict[str, Any] = {}
     for part in parts:
@@ -110,20 +110,23 @@ def run_planner(
     'process' (default: $PVT_PLANNER_ISOLATION, else 'thread') runs it in a child process
     that is killed if it ignores its limit; in a thread it is abandoned instead."""
     isolation = isolation or os.environ.get("PVT_PLANNER_ISOLATION", "thread")
+    host = host or default_host()
     if isinstance(spec, str):
         spec, planner = parse_spec(spec, host)
     else:
-        planner = (host or default_host()).get("planners", spec.name)
+        planner = host.one(PLANNERS, spec.name)
     inst = with_start(inst, start)
     options = with_defaults(planner, spec.options)
+    planners = host.planners()  # the calling host's, for planners that start from another
 
     def call(copy: Instance, should_stop: Callable[[], bool]) -> Any:
-        request = PlanRequest(options, copy.spec.positions.start, seed, time_limit_s, progress, should_stop, locked)
+        request = PlanRequest(options, copy.spec.positions.start, seed, time_limit_s, progress, should_stop, locked,
+                              planners)
         return planner.plan(copy, request)
 
     clock = time.perf_counter()
     if isolation == "process":
-        extra = tuple(m.__name__ for m in (host.extra if host else ()) if isinstance(m, ModuleType))
+        extra = tuple(m.__name__ for m in host.extra if isinstance(m, ModuleType))
         plan = supervise_process(spec.label, spec.label, inst, seed=seed, time_limit_s=time_limit_s,
                                  cancelled=cancelled, locked=locked, plugins=extra)
     else:

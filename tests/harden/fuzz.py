@@ -28,9 +28,9 @@ import yaml
 
 from pvt_app import boundary, cli  # noqa: F401 — imported before forking: children start warm
 from pvt_app.recon.runfile import load_run
-from pvt_app.rehearsal import load_captures
-from pvt_app.session import read_session_file, session_from_dict
+from pvt_app.report.timeline import load_captures
 from pvt_app.site import loader  # noqa: F401
+from pvt_app.state.session import read_session_file, session_from_dict
 
 ROOT = Path(__file__).resolve().parents[2]
 SITES = ROOT / "sites"

@@ -67,7 +67,7 @@ def test_a_full_or_read_only_disk_is_exit_3_and_leaves_nothing(tmp_path, monkeyp
 
 
 def test_infinity_is_never_written_into_json(tmp_path):
-    from pvt_app.fileio import write_json_atomic
+    from pvt_app.files.atomic import write_json_atomic
 
     with pytest.raises(OutputError, match="NaN or infinite"):
         write_json_atomic(tmp_path / "x.json", {"value": math.inf})
@@ -87,7 +87,7 @@ def test_a_site_name_cannot_lead_outside_the_output_folder(tmp_path, capsys):
 
 @pytest.mark.parametrize("image", ["../secret.png", "/etc/passwd", "images/../../secret.png"])
 def test_a_run_cannot_point_outside_itself(tmp_path, image):
-    from pvt_app.rehearsal import load_captures
+    from pvt_app.report.timeline import load_captures
     from pvt_app.rover.runlog import read_run
 
     run = tmp_path / "run"
@@ -115,7 +115,7 @@ sys.exit(main(sys.argv[1:]))
 
 @pytest.mark.parametrize("presses", [1, 2])
 def test_ctrl_c_while_a_planner_ignores_it(tmp_path, presses):
-    from pvt_app.fileio import write_json_atomic
+    from pvt_app.files.atomic import write_json_atomic
     from pvt_app.site import load_site
     from pvt_app.world import build_world
     from pvt_app.world.instance import world_instance

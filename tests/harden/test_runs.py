@@ -27,7 +27,7 @@ def _truth_cache(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.M
 
 @pytest.fixture(scope="module")
 def plan_path(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    from pvt_app.fileio import write_json_atomic
+    from pvt_app.files.atomic import write_json_atomic
     from pvt_app.optwind.plan import plan_to_dict
     from pvt_app.planning.run import run_planner
     from pvt_app.site import load_site

@@ -102,7 +102,7 @@ def test_zeroing_the_distances_does_not_change_the_score(host, inst, isolation):
 
 def test_the_cli_exits_4_with_one_line(host, inst, tmp_path, monkeypatch, capsys):
     from pvt_app import cli, plugins
-    from pvt_app.fileio import write_json_atomic
+    from pvt_app.files.atomic import write_json_atomic
 
     monkeypatch.setattr(plugins, "_default", host)
     path = write_json_atomic(tmp_path / "i.optwind.json", inst.to_json())

@@ -5,15 +5,16 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from pvt_app.commands.common import open_project
+from pvt_app.commands.output import emit_result
 from pvt_app.errors import InputError
-from pvt_app.output import emit_result
+from pvt_app.hookspecs import CommandRegister
+from pvt_app.recon.reconstruct import ReconstructionError, run_reconstructor
 
-#: `add(name, handler, help)` of `pvt_app.cli.build_parser`; handler None: a command group.
-AddCommand = Callable[[str, Callable[[argparse.Namespace], int] | None, str], argparse.ArgumentParser]
+__all__ = ["ReconstructionError", "add_commands", "run_reconstructor"]
 
 
 def parse_thresholds(text: str, source: str = "--thresholds") -> tuple[float, ...]:
@@ -24,21 +25,6 @@ def parse_thresholds(text: str, source: str = "--thresholds") -> tuple[float, ..
     if not values or min(values) <= 0:
         raise InputError(None, source, f"expected positive distances in metres, got {text!r}")
     return values
-
-
-def run_reconstructor(name: str, run_dir: str, out_dir: str, **options: Any) -> dict[str, Any]:
-    """Look up a reconstructor plugin and run it; a crash inside the plugin is a one-line
-    PluginFault naming it (exit 4)."""
-    from pvt_app.boundary import plugin_code
-    from pvt_app.plugins import default_host
-
-    plugin = default_host().get("reconstructors", name, None, "--reconstructor")
-    with plugin_code("reconstructor", name, passing=(ReconstructionError,)):
-        return plugin.reconstruct(run_dir, out_dir, **options)
-
-
-class ReconstructionError(Exception):
-    """A reconstructor failed; the session goes on."""
 
 
 def reconstruction_text(result: dict[str, Any], out_dir: str) -> str:
@@ -95,7 +81,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 def cmd_experiment(args: argparse.Namespace) -> int:
     from pvt_app.recon.experiment import experiment_text, planned_vs_random
 
-    result = planned_vs_random(args.site, trials=args.trials, seed=args.seed, planner=args.planner,
+    result = planned_vs_random(open_project(args.site), driver=args.driver, reconstructor=args.reconstructor,
+                               trials=args.trials, seed=args.seed, planner=args.planner,
                                pixels=args.pixels, workdir=args.workdir, max_features=args.max_features,
                                tau_m=args.tau, progress=None if args.json else lambda m: print(m, file=sys.stderr))
     emit_result(result, lambda: experiment_text(result), as_json=args.json, output=args.output, announce=False)
@@ -105,15 +92,16 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 def cmd_bench_recon(args: argparse.Namespace) -> int:
     from pvt_app.recon.bench import bench_recon, bench_recon_text
 
-    result = bench_recon(args.site, [int(n) for n in args.images.split(",")], args.pixels, args.repeat,
-                         args.workdir, max_features=args.max_features)
+    result = bench_recon(open_project(args.site), [int(n) for n in args.images.split(",")], args.pixels, args.repeat,
+                         args.workdir, max_features=args.max_features, driver=args.driver,
+                         reconstructor=args.reconstructor)
     emit_result(result, lambda: bench_recon_text(result), as_json=args.json, output=args.output, announce=False)
     return 0
 
 
-def add_recon_commands(add: AddCommand, bench: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_commands(commands: CommandRegister) -> None:
     """Register the reconstruction commands on the `pvt` parser."""
-    sp = add("reconstruct", cmd_reconstruct, "build a 3D model from a rover run (pycolmap), in the site frame")
+    sp = commands.add("reconstruct", cmd_reconstruct, "build a 3D model from a rover run (pycolmap), in the site frame")
     sp.add_argument("run", help="a run directory written by `pvt simulate`")
     sp.add_argument("-o", "--output", help="model directory (default RUN/model); replaced if it exists")
     sp.add_argument("--route", choices=("sfm", "known-poses"), default="sfm",
@@ -131,7 +119,7 @@ def add_recon_commands(add: AddCommand, bench: argparse._SubParsersAction) -> No
                          "apart in angle (slower)")
     sp.add_argument("--json", action="store_true")
 
-    sp = add("evaluate", cmd_evaluate, "score a model against the truth terrain (precision, recall, F, voxels, faces)")
+    sp = commands.add("evaluate", cmd_evaluate, "score a model against the truth terrain (precision, recall, F, voxels, faces)")
     sp.add_argument("model", help="a model directory written by `pvt reconstruct`")
     sp.add_argument("--truth", help="truth mesh (default: the run's truth.ply)")
     sp.add_argument("--thresholds", default="0.05,0.1,0.2", help="distances in metres (default 0.05,0.1,0.2)")
@@ -145,10 +133,9 @@ def add_recon_commands(add: AddCommand, bench: argparse._SubParsersAction) -> No
     sp.add_argument("--json", action="store_true")
     sp.add_argument("-o", "--output", help="also write the JSON here")
 
-    ex = add("experiment", None, "experiments of the thesis (§7.2)")
-    exsub = ex.add_subparsers(dest="experiment", metavar="EXPERIMENT")
-    sp = exsub.add_parser("planned-vs-random", help="thesis §7.2: each face's planned pair vs random pairs")
-    sp.set_defaults(func=cmd_experiment)
+    commands.add("experiment", None, "experiments of the thesis (§7.2)")
+    sp = commands.add("planned-vs-random", cmd_experiment, "thesis §7.2: each face's planned pair vs random pairs",
+                      group="experiment")
     sp.add_argument("site", help="site file or built-in name")
     sp.add_argument("--trials", type=int, default=10, help="random pairs per face (default 10)")
     sp.add_argument("--seed", type=int, default=1)
@@ -158,16 +145,25 @@ def add_recon_commands(add: AddCommand, bench: argparse._SubParsersAction) -> No
     sp.add_argument("--tau", type=float, help="3D resolution τ (m); a face is reconstructed when half its truth "
                     "surface is within 2τ of a model point (default: see docs/experiments.md)")
     sp.add_argument("--workdir", help="keep runs and models here (default a temporary folder)")
+    _backend_arguments(sp)
     sp.add_argument("--json", action="store_true")
     sp.add_argument("-o", "--output", help="also write the JSON here")
 
-    bp = bench.add_parser("recon", help="reconstruction time for N images of a simulated run")
-    bp.set_defaults(func=cmd_bench_recon)
+    bp = commands.add("recon", cmd_bench_recon, "reconstruction time for N images of a simulated run", group="bench")
     bp.add_argument("--site", default="simple-pit")
     bp.add_argument("--images", default="16,32", help="image counts (default 16,32)")
     bp.add_argument("--pixels", default="1024x768")
     bp.add_argument("--repeat", type=int, default=1, help="runs per count; medians are reported")
     bp.add_argument("--max-features", type=int, default=4096)
     bp.add_argument("--workdir")
+    _backend_arguments(bp)
     bp.add_argument("--json", action="store_true")
     bp.add_argument("-o", "--output")
+
+
+def _backend_arguments(sp: argparse.ArgumentParser) -> None:
+    """`--driver` and `--reconstructor`: plugins of the host, chosen by name."""
+    sp.add_argument("--driver", default="sim",
+                    help="rover driver that takes the pictures (default sim); it must render views off the plan "
+                         "and give its truth mesh")
+    sp.add_argument("--reconstructor", default="colmap", help="reconstructor plugin (default colmap)")
