@@ -22,9 +22,17 @@ def _printed(capsys, argv: list[str]) -> str:
     return capsys.readouterr().out
 
 
+#: the compare table's columns when the reference was recorded; `time (s)` is the 7th
+REFERENCE_HEADS = ("planner", "start", "value %", "exp. value %", "views", "path (m)", "time (s)")
+TIME_CELL = 6
+
+
 def _compare_without_time(text: str) -> list[list[str]]:
-    """The compare table's rows with the last column (seconds) dropped."""
-    return [line.split()[:-1] for line in text.splitlines() if line.strip()]
+    """The compare table's rows, cut to the reference's columns, with the seconds dropped.
+    Columns added since (issue 14: `bound %`, `gap %`) come after them and are not pinned."""
+    header, *rows = [line for line in text.splitlines() if line.strip()]
+    assert header.split()[:len(" ".join(REFERENCE_HEADS).split())] == " ".join(REFERENCE_HEADS).split()
+    return [row.split()[:TIME_CELL] for row in rows]
 
 
 def _rounded(value):
