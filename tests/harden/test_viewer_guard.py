@@ -12,8 +12,6 @@ from urllib.parse import urlsplit
 
 import pytest
 
-pytest.importorskip("meshcat")
-
 
 def _start_server(parent: int) -> tuple[subprocess.Popen[str], str]:
     proc = subprocess.Popen([sys.executable, "-u", "-m", "pvt_app.viewer.server", "--parent", str(parent)],
