@@ -14,10 +14,10 @@ import signal
 import sys
 from typing import Any
 
-MARK = "pvt-planner-result: "
-
 
 def _answer(doc: dict[str, Any]) -> None:
+    from pvt_app.planning.supervisor import MARK
+
     print(MARK + json.dumps(doc), flush=True)
 
 

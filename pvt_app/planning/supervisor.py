@@ -26,6 +26,9 @@ from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop
 
 GRACE_S = 3.0  # how long a planner may take to stop after being asked
+#: the child's result line starts with this (planning/child.py; kept here, as the child
+#: imports the planner runner, which imports this module)
+MARK = "pvt-planner-result: "
 POLL_S = 0.05
 
 
@@ -172,8 +175,6 @@ def supervise_process(label: str, spec_text: str, inst: Instance, *, seed: int, 
 
 def _child_result(label: str, out: str, err: str, code: int, inst: Instance) -> Plan:
     import json
-
-    from pvt_app.planning.child import MARK
 
     lines = [line[len(MARK):] for line in out.splitlines() if line.startswith(MARK)]
     if not lines:
