@@ -1,18 +1,18 @@
 """The `pvt` command: thin — it parses, calls the core, prints a table or JSON.
 
 The commands live in `pvt_app/commands/` by area; plugins add theirs through the
-`pvt_register_commands` hook. Bad input is one line on stderr naming the file, the key and
-what was expected; exit 2.
+`pvt_register_commands` hook. Every failure, a plugin command's included, ends at the error
+boundary (`pvt_app.boundary`): one line on stderr and an exit code from its table.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 
 from pvt_app.commands import bench, plans, plugins, recon, rover, sun, tasks, thresholds, tui, world
-from pvt_app.errors import InputError, PlanError
 from pvt_app.hookspecs import CommandRegister
 from pvt_app.recon.reconstruct import ReconstructionError
 
@@ -33,8 +33,12 @@ def build_parser(host=None) -> argparse.ArgumentParser:  # type: ignore[no-untyp
     """The core's commands, then those the plugins of `host` (default: the default host) add."""
     from pvt_app.plugins import default_host
 
-    parser = argparse.ArgumentParser(prog="pvt", description="Planned-view-trajectory mission planner.")
+    parser = argparse.ArgumentParser(prog="pvt", description="Planned-view-trajectory mission planner.",
+                                     epilog="exit codes: 0 done, 1 no result, 2 bad input, 3 write failed, "
+                                            "4 plugin fault, 130 interrupted")
     parser.add_argument("--version", action="version", version=_version())
+    parser.add_argument("--debug", action="store_true",
+                        help="on a failure, also print the traceback (anywhere on the line)")
     commands = CommandRegister(parser.add_subparsers(dest="command", metavar="COMMAND"))
     for module in CORE_COMMANDS:
         module.add_commands(commands)
@@ -43,27 +47,39 @@ def build_parser(host=None) -> argparse.ArgumentParser:  # type: ignore[no-untyp
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Every failure ends at the error boundary: one line, an exit code from its table."""
+    from pvt_app import boundary
+
+    boundary.register(ReconstructionError, boundary.NO_RESULT, "reconstruction failed")
+    words = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in words
+    previous = os.environ.get("PVT_DEBUG")
+    if debug:
+        os.environ["PVT_DEBUG"] = "1"  # the app and child processes keep tracebacks too
+    try:
+        return boundary.guard(lambda: _dispatch(argv, [w for w in words if w != "--debug"]), debug=debug)
+    finally:
+        if debug and previous is None:
+            del os.environ["PVT_DEBUG"]
+
+
+def _dispatch(argv: Sequence[str] | None, words: list[str]) -> int:
+    """Parse and run one command (plugins' commands are built and run in here too)."""
+    from pvt_app.boundary import plugin_code, run_command
+
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(words)
     if not getattr(args, "func", None):
         if argv is None and sys.stdin.isatty() and sys.stdout.isatty():
             args = parser.parse_args(["tui"])  # bare `pvt` at a terminal opens the app
         else:
             parser.print_help()
             return 0
-    try:
+    key, owner = getattr(args, "command_owner", ("", "pvt"))
+    if owner == "pvt":
+        return run_command(args.func, args)
+    with plugin_code(f"plugin command `pvt {key}` of", owner):  # its crash or sys.exit: exit 4, naming it
         return int(args.func(args))
-    except InputError as exc:
-        print(f"pvt: error: {exc.message}", file=sys.stderr)
-        return 2
-    except PlanError as exc:
-        print(f"pvt: planner failed: {exc}", file=sys.stderr)
-        return 1
-    except ReconstructionError as exc:
-        print(f"pvt: reconstruction failed: {exc}", file=sys.stderr)
-        return 1
-    except BrokenPipeError:
-        return 0
 
 
 if __name__ == "__main__":

@@ -46,7 +46,8 @@ class CommandRegister:
             raise ValueError(f"command {key!r} from {self.current_owner} is already added by {self.owners[key]}")
         sub = self._sub if group is None else self._group(group)
         parser = sub.add_parser(name, help=help, description=description or help)
-        parser.set_defaults(func=run or (lambda _args: _print_help(parser)))
+        # who owns it: a plugin's command runs contained, a crash in it is that plugin's fault
+        parser.set_defaults(func=run or (lambda _args: _print_help(parser)), command_owner=(key, self.current_owner))
         self._parsers[key] = parser
         self.owners[key] = self.current_owner
         return parser

@@ -84,7 +84,7 @@ def load_raster(config: DemConfig, loaded: LoadedSite) -> Raster:
     site = loaded.site
     place = Place(site.location.lat_deg, site.location.lon_deg, site.body)
     try:
-        return read_raster(path, config.spacing_m, config.nodata, place, terrain_half_width(config))
+        return read_raster(path, config.spacing_m, config.nodata, place, terrain_half_width(config), site.limits)
     except RasterProblem as problem:
         raise InputError(str(loaded.path), "coarse_model.path", str(problem)) from None
 

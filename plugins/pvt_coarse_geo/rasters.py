@@ -8,6 +8,11 @@ whose spacing comes from the file's pixel size, else from the site. Holes are th
 no-data value or mask, the site's `nodata` value (in the file's own units), non-finite
 values, and values beyond ±1e30 (ISIS special pixels). Elevations are the file's values
 times its scale plus its offset, in metres (kilometres when the band says so).
+
+Whatever goes wrong while a file is read (a truncated TIFF, a library's internal error) is
+bad input naming the file (`boundary.reading`). The samples read from the file (the whole
+grid, or the window about the site) and those of the site grid are counted from the header,
+before anything is read or allocated, against the site's `limits.dem_cells`.
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from pvt_app.limits import Limits, over
 from pvt_coarse_geo.georaster import (
     GeoRasterProblem,
     SiteFrame,
@@ -61,16 +67,25 @@ class Raster:
 
 
 def read_raster(path: Path, spacing_m: float | None, nodata: float | None, place: Place,
-                half_width_m: float | None = None) -> Raster:
+                half_width_m: float | None = None, limits: Limits | None = None) -> Raster:
     """The DEM at `path`; a raster with a CRS is resampled to `spacing_m` (default: its own
-    pixel size at the site) over a square of `half_width_m` about the site location."""
+    pixel size at the site) over a square of `half_width_m` about the site location. No more
+    than `limits.dem_cells` samples are read from the file."""
+    from pvt_app.boundary import reading
+
     if not path.is_file():
         raise RasterProblem(f"no such file: {path}")
+    with reading(path, passing=(RasterProblem,)):  # a truncated or odd file: bad input naming it
+        return _read_raster(path, spacing_m, nodata, place, half_width_m, limits or Limits())
+
+
+def _read_raster(path: Path, spacing_m: float | None, nodata: float | None, place: Place,
+                 half_width_m: float | None, limits: Limits) -> Raster:
     if path.suffix.lower() == ".npy":
-        raster = _read_npy(path, spacing_m, nodata)
+        raster = _read_npy(path, spacing_m, nodata, limits)
     else:
         with _open(path) as src:
-            raster = _read_gdal(src, path, spacing_m, nodata, place, half_width_m)
+            raster = _read_gdal(src, path, spacing_m, nodata, place, half_width_m, limits)
     if np.isfinite(raster.heights).sum() < 4:
         raise RasterProblem(f"{path.name} holds no elevations (every sample is no-data)")
     return raster
@@ -79,9 +94,12 @@ def read_raster(path: Path, spacing_m: float | None, nodata: float | None, place
 def raster_spacing(path: Path, place: Place) -> float | None:
     """The DEM's own sample spacing in metres at the site, read from its header (None when
     the file gives none, as a `.npy` grid does)."""
+    from pvt_app.boundary import reading
+
     if path.suffix.lower() == ".npy":
         return None
-    with _open(path) as src:
+    with reading(path, passing=(RasterProblem,)), _open(path) as src:
+        _check_pixel_transform(src, path)
         if src.crs is None:
             return _local_spacing(src, path, None)
         frame = _frame(src, path, place)
@@ -102,18 +120,35 @@ def _open(path: Path) -> Any:
         raise RasterProblem(f"cannot read {path.name} as a raster (GDAL: {exc})") from None
 
 
-def _read_npy(path: Path, spacing_m: float | None, nodata: float | None) -> Raster:
+def _read_npy(path: Path, spacing_m: float | None, nodata: float | None, limits: Limits) -> Raster:
     try:
-        grid = np.load(path, allow_pickle=False)
+        grid = np.load(path, mmap_mode="r", allow_pickle=False)  # the header first: its size is checked
     except (OSError, ValueError) as exc:
         raise RasterProblem(f"cannot read {path.name} as a numpy array ({exc})") from None
     if spacing_m is None:
         raise RasterProblem(f"{path.name}: a .npy grid carries no spacing; give coarse_model.spacing_m")
-    grid = np.squeeze(grid)
+    _check_cells(path, grid.size, limits)
+    grid = np.squeeze(np.asarray(grid))
     if grid.ndim != 2 or min(grid.shape) < 3 or not np.issubdtype(grid.dtype, np.number):
         raise RasterProblem(f"{path.name}: expected a 2-D grid of numbers (at least 3 × 3), "
                             f"got shape {grid.shape} of {grid.dtype}")
     return Raster(_holes(grid.astype(float), nodata), spacing_m)
+
+
+def _check_cells(path: Path, cells: int, limits: Limits, what: str = "the DEM samples read from the file") -> None:
+    """Refuse more samples (read from the file, or in the site grid) than `limits.dem_cells`."""
+    if problem := over(limits, "dem_cells", cells, f"{path.name}: {what}"):
+        raise RasterProblem(problem)
+
+
+def _check_pixel_transform(src: Any, path: Path) -> None:
+    """The pixel → map transform must be finite and invertible. A pixel size of 0 never gets
+    here: GDAL drops it and the file reads as not georeferenced."""
+    t = src.transform
+    coefficients = tuple(t)[:6]
+    if not all(np.isfinite(coefficients)) or t.a * t.e - t.b * t.d == 0:
+        raise RasterProblem(f"{path.name}: expected a finite pixel size (GeoTIFF ModelPixelScale) and an "
+                            f"invertible pixel transform, got {coefficients}")
 
 
 def _holes(values: np.ndarray, nodata: float | None) -> np.ndarray:
@@ -124,14 +159,17 @@ def _holes(values: np.ndarray, nodata: float | None) -> np.ndarray:
 
 
 def _read_gdal(src: Any, path: Path, spacing_m: float | None, nodata: float | None, place: Place,
-               half_width_m: float | None) -> Raster:
+               half_width_m: float | None, limits: Limits) -> Raster:
     if src.count != 1:
         raise RasterProblem(f"{path.name}: expected one band of elevations, got {src.count} bands")
     if min(src.height, src.width) < 3:
         raise RasterProblem(f"{path.name}: expected at least 3 × 3 samples, got {src.height} × {src.width}")
+    _check_pixel_transform(src, path)
     if src.crs is None:
-        return Raster(_elevations(src, path, nodata, None), _local_spacing(src, path, spacing_m))
-    return _resampled(src, path, spacing_m, nodata, place, half_width_m)
+        spacing = _local_spacing(src, path, spacing_m)
+        _check_cells(path, src.height * src.width, limits)
+        return Raster(_elevations(src, path, nodata, None), spacing)
+    return _resampled(src, path, spacing_m, nodata, place, half_width_m, limits)
 
 
 def _local_spacing(src: Any, path: Path, spacing_m: float | None) -> float:
@@ -144,6 +182,8 @@ def _local_spacing(src: Any, path: Path, spacing_m: float | None) -> float:
         return spacing_m
     if abs(t.b) > 0 or abs(t.d) > 0 or not t.e < 0:
         raise RasterProblem(f"{path.name}: expected a north-up grid, got the pixel transform {tuple(t)[:6]}")
+    if not t.a > 0:  # column 0 is the west edge; a negative size would mirror the terrain
+        raise RasterProblem(f"{path.name}: expected a positive pixel size (GeoTIFF ModelPixelScale), got {t.a:g}")
     sx, sy = abs(t.a), abs(t.e)
     if abs(sx - sy) > 1e-6 * max(sx, sy):
         raise RasterProblem(f"{path.name}: expected square pixels, got a pixel size of {sx:g} × {sy:g}")
@@ -205,7 +245,7 @@ def _site_pixel(src: Any, frame: SiteFrame, path: Path, place: Place) -> tuple[f
 
 
 def _resampled(src: Any, path: Path, spacing_m: float | None, nodata: float | None, place: Place,
-               half_width_m: float | None) -> Raster:
+               half_width_m: float | None, limits: Limits) -> Raster:
     frame = _frame(src, path, place)
     site_rc = _site_pixel(src, frame, path, place)
     spacing = spacing_m or native_spacing(frame, _pixel_xy(src), site_rc)
@@ -213,9 +253,11 @@ def _resampled(src: Any, path: Path, spacing_m: float | None, nodata: float | No
     if 2 * int(np.ceil(half / spacing)) + 1 > MAX_SIDE:
         raise RasterProblem(f"{path.name}: a grid of {half:g} m about the site at {spacing:g} m spacing would have "
                             f"more than {MAX_SIDE} samples a side; give a smaller trim_radius_m or a larger spacing_m")
+    _check_cells(path, (2 * int(np.ceil(half / spacing)) + 1) ** 2, limits, "the site grid's samples")
     e, n, k = site_grid(half, spacing)
     x, y, _ = frame.raster_xyh(e.ravel(), n.ravel(), np.zeros(e.size))
     window, r0, c0 = _covering_window(src, *_pixel_rc(src, x, y))
+    _check_cells(path, int(window.height) * int(window.width), limits)
     band = _elevations(src, path, nodata, window)
 
     def sample(x: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -36,6 +36,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     plan = load_plan(args.plan, project.instance)
     outcome = simulate(project, plan, args.output, plan_path=args.plan, driver_name=args.driver, seed=args.seed,
                        pixels=parse_pixels(args.pixels), options=options, overwrite=args.overwrite,
+                       resume=args.resume,
                        progress=None if args.quiet else (lambda line: print(line, file=sys.stderr)))
     faults = "".join(f"\n  fault: {f['kind']} at stop {f['stop']}: {f['message']}" for f in outcome.faults)
     print(f"{outcome.status}: {outcome.images} of {outcome.planned_images} images in {outcome.run_dir}{faults}")
@@ -56,5 +57,6 @@ def add_commands(commands: CommandRegister) -> None:
     sp.add_argument("--driver", default="sim", help="rover driver (default sim)")
     sp.add_argument("--option", action="append", metavar="NAME=VALUE",
                     help="a driver option (repeatable), e.g. detail=0.5 or ambient=0.02")
-    sp.add_argument("--overwrite", action="store_true", help="replace a previous run in the folder")
+    sp.add_argument("--overwrite", action="store_true", help="start again; the previous run is moved to previous/N/")
+    sp.add_argument("--resume", action="store_true", help="go on with an interrupted run from its last picture")
     sp.add_argument("-q", "--quiet", action="store_true", help="no per-image progress lines")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from pvt_app.errors import InputError
@@ -25,8 +26,12 @@ def cmd_tui(args: argparse.Namespace) -> int:
         resolve_site(args.site)  # a wrong name is one line on stderr, before the screen opens
     if args.run and not Path(args.run, "capture.jsonl").is_file():
         raise InputError(args.run, "--run", "expected a simulated-rover run directory with capture.jsonl")
-    make_app(args.site, run_dir=args.run, session=args.session, plans=tuple(args.plan or ())).run()
-    return 0
+    app = make_app(args.site, run_dir=args.run, session=args.session, plans=tuple(args.plan or ()))
+    app.run()
+    if app.crash is not None:  # the app's crash boundary: one line, never exit 0
+        print(f"pvt: {app.crash[1]}", file=sys.stderr)
+        return app.crash[0]
+    return app.return_code or 0
 
 
 def add_commands(commands: CommandRegister) -> None:

@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from types import ModuleType
 from typing import Any
 
-from pvt_app.errors import InputError, PlanError
+from pvt_app.errors import InputError
 from pvt_app.optwind.contract import Option, PlannerPlugin, PlanRequest
 from pvt_app.optwind.instance import Instance, instance_from_dict
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import PlanScore, score_plan
+from pvt_app.planning.supervisor import check_score, supervise, supervise_process
 from pvt_app.plugins import PLANNERS, PluginHost, default_host
 
 
@@ -100,26 +103,36 @@ def run_planner(
     progress: Callable[[float, str], None] | None = None,
     cancelled: Callable[[], bool] | None = None,
     host: PluginHost | None = None,
+    isolation: str | None = None,
 ) -> PlanResult:
-    """Plan, then score with `score_plan`. A planner that raises becomes a PlanError that
-    names it; the caller's session goes on."""
+    """Plan under the supervisor (planning/supervisor.py), then score with `score_plan`. A
+    planner that raises, overruns or returns garbage is a PluginFault naming it. `isolation`
+    'process' (default: $PVT_PLANNER_ISOLATION, else 'thread') runs it in a child process
+    that is killed if it ignores its limit; in a thread it is abandoned instead."""
+    isolation = isolation or os.environ.get("PVT_PLANNER_ISOLATION", "thread")
     host = host or default_host()
     if isinstance(spec, str):
         spec, planner = parse_spec(spec, host)
     else:
         planner = host.one(PLANNERS, spec.name)
     inst = with_start(inst, start)
-    request = PlanRequest(with_defaults(planner, spec.options), inst.spec.positions.start, seed,
-                          time_limit_s, progress, cancelled, locked, host.planners())
+    options = with_defaults(planner, spec.options)
+    planners = host.planners()  # the calling host's, for planners that start from another
+
+    def call(copy: Instance, should_stop: Callable[[], bool]) -> Any:
+        request = PlanRequest(options, copy.spec.positions.start, seed, time_limit_s, progress, should_stop, locked,
+                              planners)
+        return planner.plan(copy, request)
+
     clock = time.perf_counter()
-    try:
-        plan = planner.plan(inst, request)
-    except (InputError, PlanError):
-        raise
-    except Exception as exc:
-        raise PlanError(f"{spec.label}: {type(exc).__name__}: {exc}") from exc
+    if isolation == "process":
+        extra = tuple(m.__name__ for m in host.extra if isinstance(m, ModuleType))
+        plan = supervise_process(spec.label, spec.label, inst, seed=seed, time_limit_s=time_limit_s,
+                                 cancelled=cancelled, locked=locked, plugins=extra)
+    else:
+        plan = supervise(spec.label, call, inst, time_limit_s=time_limit_s, cancelled=cancelled)
     seconds = time.perf_counter() - clock
-    if not isinstance(plan, Plan):
-        raise PlanError(f"{spec.label}: returned {type(plan).__name__}, not a Plan")
     plan = replace(plan, planner=spec.label, instance_hash=inst.hash)
-    return PlanResult(spec.label, inst.spec.positions.start, plan, score_plan(inst, plan), seconds, inst)
+    score = score_plan(inst, plan)  # the caller's instance: the planner's copy may be changed
+    check_score(spec.label, score)
+    return PlanResult(spec.label, inst.spec.positions.start, plan, score, seconds, inst)

@@ -77,14 +77,18 @@ def utc_at(site: Any, t_s: float) -> str | None:
 
 
 def execute(mission: RoverMission, driver: Any, writer: RunLogWriter,
-            progress: Callable[[str], None] | None = None) -> RunOutcome:
-    """Drive every leg and take every view, logging as it goes."""
+            progress: Callable[[str], None] | None = None, driver_name: str = "driver") -> RunOutcome:
+    """Drive every leg and take every view, logging as it goes (on a resumed run, the views
+    already captured are skipped)."""
+    from pvt_app.boundary import plugin_code
+
     site = mission.world.site
     stops = planned_stops(mission)
     planned = sum(len(s.views) for s in stops)
     status = "complete"
     try:
-        status = _run_stops(stops, driver, writer, site, progress)
+        with plugin_code("rover driver", driver_name):
+            status = _run_stops(stops, driver, writer, site, progress)
     except KeyboardInterrupt:
         writer.finish("interrupted", planned_images=planned)
         raise
@@ -98,16 +102,20 @@ def execute(mission: RoverMission, driver: Any, writer: RunLogWriter,
 def _run_stops(stops: list[PlannedStop], driver: Any, writer: RunLogWriter, site: Any,
                progress: Callable[[str], None] | None) -> str:
     status = "complete"
+    done = writer.captured()  # (stop, face) → pictures already on disk (a resumed run)
     for ps in stops:
+        todo = [v for v in ps.views if not _take(done, v)]
         try:
-            arrival = driver.drive(ps.leg)
+            arrival = driver.drive(ps.leg)  # every leg, so the driver is where the plan says
         except RoverFault as exc:
             writer.fault(exc.fault)
             status = "fault"
             break
+        if ps.views and not todo:
+            continue  # this stop was finished before the run was interrupted: logged already
         writer.event({"event": "drive", "stop": ps.leg.stop, "from": ps.leg.from_position,
                       "to": ps.leg.to_position, "metres": ps.leg.metres, "t_s": arrival.t_s})
-        for view in ps.views:
+        for view in todo:
             try:
                 cap = driver.capture(view)
             except RoverFault as exc:
@@ -118,6 +126,15 @@ def _run_stops(stops: list[PlannedStop], driver: Any, writer: RunLogWriter, site
             if progress:
                 progress(f"stop {view.stop} face {view.face}: {name} at t = {cap.t_s:.0f} s")
     return status
+
+
+def _take(done: dict[tuple[int, int], int], view: View) -> bool:
+    """True (and one fewer left) if this view's picture was taken before a resume."""
+    key = (view.stop, view.face)
+    if done.get(key, 0) > 0:
+        done[key] -= 1
+        return True
+    return False
 
 
 def parse_pixels(text: str | None, source: str = "--pixels") -> tuple[int, int] | None:
@@ -140,9 +157,11 @@ def site_camera(site: Any, pixels: tuple[int, int] | None = None) -> PinholeCame
 def simulate(project: Project, plan: Plan, out: str | Path, *, plan_path: str | Path | None = None,
              driver_name: str = "sim", seed: int = 0, pixels: tuple[int, int] | None = None,
              options: dict[str, Any] | None = None, overwrite: bool = False,
-             progress: Callable[[str], None] | None = None) -> RunOutcome:
+             progress: Callable[[str], None] | None = None, resume: bool = False) -> RunOutcome:
     """Open the driver `driver_name` of the project's host and execute `plan` (made for the
-    project's instance; `plan_path` is where it was read from, for run.json) into `out`."""
+    project's instance; `plan_path` is where it was read from, for run.json) into `out` (or,
+    with `resume`, go on with an interrupted run there from its last captured picture)."""
+    from pvt_app.boundary import plugin_code
     from pvt_app.optwind.provenance import plan_digest
     from pvt_app.optwind.value import score_plan
     from pvt_app.plugins import ROVER_DRIVERS
@@ -154,28 +173,37 @@ def simulate(project: Project, plan: Plan, out: str | Path, *, plan_path: str | 
         raise InputError(plan_path, "instance_hash", f"expected the hash of the instance the plan was made for ({inst.hash})")
     score = score_plan(inst, plan)
     camera = site_camera(project.site, pixels)
-    writer = RunLogWriter(out, overwrite=overwrite)
-    mission = RoverMission(project.world, inst, plan, score, camera, seed, options, writer.dir)
-    planned_stops(mission)  # refuses unreachable legs before anything is written
     meta = {"site": str(Path(project.loaded.path).resolve()),
             "plan": None if plan_path is None else str(Path(plan_path).resolve()),
             "instance_hash": inst.hash, "plan_sha256": plan_digest(plan, inst), "driver": driver_name, "seed": seed}
-    driver = plugin.open(mission)
+    writer = RunLogWriter(out, overwrite=overwrite, resume=meta if resume else None)
+    mission = RoverMission(project.world, inst, plan, score, camera, seed, options, writer.dir)
+    planned_stops(mission)  # refuses unreachable legs before anything is written
+    with plugin_code("rover driver", driver_name):
+        driver = plugin.open(mission)
+        described = {**driver.describe(), **truth_record(driver, writer.dir)}
     try:
-        writer.begin({**meta, **driver.describe(), **truth_record(driver, writer.dir)}, camera)
-        return execute(mission, driver, writer, progress)
+        writer.begin({**meta, **described}, camera)
+        return execute(mission, driver, writer, progress, driver_name)
     finally:
-        driver.close()
+        with plugin_code("rover driver", driver_name):
+            driver.close()
 
 
 def truth_record(driver: RoverDriver, run_dir: Path) -> dict[str, str]:
-    """run.json's `truth` from a driver with the `truth_mesh` capability (relative to the
-    run when it lies inside it); nothing for a driver without it."""
+    """run.json's `truth` from a driver with the `truth_mesh` capability; nothing for a
+    driver without it. A mesh outside the run is copied in as truth.ply: a run directory
+    names only files inside itself (rover/runstate.py), so it cannot point elsewhere."""
+    from pvt_app.files.atomic import write_bytes_atomic
+
     if not isinstance(driver, TruthSource):
         return {}
     mesh = Path(driver.truth_mesh()).resolve()
     root = Path(run_dir).resolve()
-    return {"truth": str(mesh.relative_to(root) if mesh.is_relative_to(root) else mesh)}
+    if mesh.is_relative_to(root):
+        return {"truth": str(mesh.relative_to(root))}
+    write_bytes_atomic(root / "truth.ply", mesh.read_bytes())
+    return {"truth": "truth.ply"}
 
 
 def checked_options(plugin: RoverDriverPlugin, given: dict[str, Any]) -> dict[str, Any]:

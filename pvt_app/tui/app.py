@@ -81,6 +81,23 @@ class PvtApp(App[None]):
             self._image_problem = probe_image_support()  # before Textual reads the keyboard
         return super().run(*args, **kwargs)
 
+    crash: tuple[int, str] | None = None
+
+    def _handle_exception(self, error: Exception) -> None:
+        """The crash boundary: an error nothing else caught ends the app with one line and
+        an exit code from the boundary's table (never 0); PVT_DEBUG=1 keeps the traceback."""
+        import os
+
+        from pvt_app.boundary import classify
+
+        self.crash = classify(error)
+        if os.environ.get("PVT_DEBUG"):
+            super()._handle_exception(error)
+        else:
+            self._exception_event.set()  # wake whatever waits for the app to settle (run_test)
+            self._close_messages_no_wait()
+        self._return_code = self.crash[0]
+
     def _read_settings(self) -> Settings:
         try:
             return load_settings(self.settings_file)
