@@ -68,7 +68,10 @@ def _dispatch(argv: Sequence[str] | None, words: list[str]) -> int:
     from pvt_app.boundary import plugin_code, run_command
 
     parser = build_parser()
-    args = parser.parse_args(words)
+    try:
+        args = parser.parse_args(words)
+    except SystemExit as exc:  # --help and --version (0), usage errors (2): argparse printed them
+        return exc.code if isinstance(exc.code, int) else 2
     if not getattr(args, "func", None):
         if argv is None and sys.stdin.isatty() and sys.stdout.isatty():
             args = parser.parse_args(["tui"])  # bare `pvt` at a terminal opens the app
