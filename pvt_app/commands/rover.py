@@ -25,14 +25,15 @@ def _driver_option(text: str) -> tuple[str, Any]:
 def cmd_simulate(args: argparse.Namespace) -> int:
     from pvt_app.optwind.plan import load_plan
     from pvt_app.rover.execute import parse_pixels, simulate
-    from pvt_app.site.provenance import site_for_plan
+    from pvt_app.site.provenance import site_for_plan, start_for_plan
 
     options: dict[str, Any] = dict(_driver_option(text) for text in args.option or [])
     for name in ("truth", "fault", "workers"):
         value = getattr(args, name)
         if value is not None:
             options[name] = value
-    project = open_project(site_for_plan(args.plan, args.site, DEFAULT_SITE))
+    project = open_project(site_for_plan(args.plan, args.site, DEFAULT_SITE)).starting_at(
+        start_for_plan(args.plan, args.start))
     plan = load_plan(args.plan, project.instance)
     outcome = simulate(project, plan, args.output, plan_path=args.plan, driver_name=args.driver, seed=args.seed,
                        pixels=parse_pixels(args.pixels), options=options, overwrite=args.overwrite,
@@ -47,6 +48,8 @@ def add_commands(commands: CommandRegister) -> None:
     sp = commands.add("simulate", cmd_simulate, "execute a plan with a rover driver (default: the simulated rover)")
     sp.add_argument("plan", help="plan JSON (pvt-plan/1) made for the site's instance")
     sp.add_argument("--site", help=f"the plan's site, file or built-in name (default: the one the plan records, else {DEFAULT_SITE})")
+    sp.add_argument("--start", type=int, help="the start position the plan was made from (default: the one the "
+                    "plan records, as pvt plan --start)")
     sp.add_argument("-o", "--output", required=True, help="run folder to write (empty or new)")
     sp.add_argument("--seed", type=int, default=0, help="truth terrain and sensor noise seed")
     sp.add_argument("--pixels", help="WIDTHxHEIGHT instead of the site camera's (same fields of view)")

@@ -84,3 +84,22 @@ def test_rehearse_refuses_a_run_of_another_plan(planned, tmp_path, capsys):
     (run / "run.json").write_text(json.dumps({"format": "pvt-run/1",
                                               "plan_sha256": plan_digest(load_plan(planned, inst), inst)}))
     assert main(["rehearse", str(planned), "--run", str(run)]) == 0
+
+
+def test_simulate_takes_the_start_from_the_plan(planned, tmp_path, capsys):
+    """A plan made with `--start 2` is simulated from position 2 without repeating it (the
+    instance hash would not match the default start's)."""
+    capsys.readouterr()
+    assert main(["simulate", str(planned), "-o", str(tmp_path / "run"), "--pixels", "32x24", "--quiet"]) == 0
+    assert capsys.readouterr().out.startswith("complete:")
+    run = json.loads((tmp_path / "run" / "run.json").read_text())
+    assert run["plan_sha256"] == plan_digest_of(planned)
+
+
+def plan_digest_of(path):
+    from pvt_app.optwind.plan import load_plan
+    from pvt_app.planning.run import with_start
+    from pvt_app.world.project import open_world
+
+    inst = with_start(open_world("simple-pit").instance, 2)
+    return plan_digest(load_plan(path, inst), inst)
