@@ -1,8 +1,15 @@
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 
 import pytest
+
+# A test run started in the background (`pytest &`, some CI runners) inherits SIGINT as
+# ignored, and so would every `pvt` it starts: the Ctrl-C tests would then test nothing
+# but the ignore. Restore Python's handler; children started from here get the default.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 ROOT = Path(__file__).resolve().parents[1]
 SITES = ROOT / "sites"
