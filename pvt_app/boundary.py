@@ -19,6 +19,7 @@ from __future__ import annotations
 import errno
 import signal
 import sys
+import threading
 import traceback
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -85,6 +86,7 @@ def guard(body: Callable[[], int], *, debug: bool = False) -> int:
     if not debug and not root.handlers:
         # Libraries (fastkml, …) log an error before raising it; the boundary's line says it.
         root.addHandler(logging.NullHandler())
+    previous = signal.getsignal(signal.SIGINT)
     try:
         return int(body())
     except BrokenPipeError:
@@ -95,10 +97,19 @@ def guard(body: Callable[[], int], *, debug: bool = False) -> int:
         return _report(exc, debug)
     except BaseException as exc:  # noqa: BLE001 — this is the one place that catches all
         return _report(exc, debug)
+    finally:
+        if _in_main_thread() and previous is not None:
+            # The caller's handler again: an in-process caller (a test, a script) must not be
+            # left ignoring Ctrl-C after one command was interrupted.
+            signal.signal(signal.SIGINT, previous)
+
+
+def _in_main_thread() -> bool:
+    return threading.current_thread() is threading.main_thread()
 
 
 def _report(exc: BaseException, debug: bool) -> int:
-    if isinstance(exc, KeyboardInterrupt):
+    if isinstance(exc, KeyboardInterrupt) and _in_main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C while we clean up: no traceback
     code, line = classify(exc)
     if debug:

@@ -136,3 +136,18 @@ def test_ctrl_c_while_a_planner_ignores_it(tmp_path, presses):
     else:
         assert proc.returncode == 130
         assert err.strip().splitlines()[-1] == "pvt: interrupted"
+
+
+def test_an_interrupted_command_gives_the_caller_its_ctrl_c_back():
+    """The boundary ignores a second Ctrl-C while it reports the first, then puts the
+    caller's handler back: a test or script calling `main()` in-process keeps Ctrl-C."""
+    import signal
+
+    from pvt_app import boundary
+
+    def interrupted() -> int:
+        raise KeyboardInterrupt
+
+    before = signal.getsignal(signal.SIGINT)
+    assert boundary.guard(interrupted) == 130
+    assert signal.getsignal(signal.SIGINT) is before
