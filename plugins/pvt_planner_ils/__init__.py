@@ -16,7 +16,11 @@ back to the best feasible plan seen (at worst the locked stops alone).
 
 from __future__ import annotations
 
+import math
 import random
+import tempfile
+import time
+from pathlib import Path
 
 from pvt_app.errors import PlanError
 from pvt_app.hookspecs import Register, hookimpl
@@ -24,11 +28,14 @@ from pvt_app.optwind.contract import Option, PlannerPlugin, PlanRequest
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import achievable_max, score_plan
+from pvt_planner_ils import workers
 from pvt_planner_ils.general import Entry, SequenceSearch
-from pvt_planner_ils.optw import additive_values
+from pvt_planner_ils.optw import Additive, additive_values
 from pvt_planner_ils.optw_search import RouteSearch
 from pvt_planner_ils.search import Budget, Objective
 from pvt_planner_ils.views import ViewModel
+
+WORKER_GRACE_S = 1.0  # how long after the time limit a worker's answer is still awaited
 
 
 class IlsPlanner:
@@ -46,6 +53,9 @@ class IlsPlanner:
                "without improvement", minimum=1, maximum=100000),
         Option("model", str, "auto", "search model: auto (route model when scores add up), "
                "route, or sequence", choices=("auto", "route", "sequence")),
+        Option("workers", int, 1, "independent route searches (seeds seed, seed + 1, ...) run "
+               "in parallel subprocesses within the time limit; the best plan is kept (route "
+               "model only)", minimum=1, maximum=16),
     )
 
     def plan(self, instance: Instance, request: PlanRequest) -> Plan:
@@ -62,8 +72,7 @@ class IlsPlanner:
         if model == "route" and values is None:
             raise PlanError("ils: model=route needs an instance whose scores add up (plain OPTW)")
         if values is not None and model != "sequence":
-            search = RouteSearch(instance, values, objective, rng, locked, int(opts.get("restart", 30)))
-            stops = search.run(budget)
+            stops = _route_search(instance, values, objective, rng, locked, budget, request)
         else:
             stops = self._sequence(instance, locked, objective, budget, rng, opts)
         return _checked(instance, stops, locked, self.name)
@@ -81,6 +90,38 @@ class IlsPlanner:
             Stop(node, faces_, locked=fixed is not None)
             for (node, fixed), faces_ in zip(entries, walked.faces)
         )
+
+
+def _route_search(inst: Instance, values: Additive, objective: Objective, rng: random.Random,
+                  locked: tuple[Stop, ...], budget: Budget, request: PlanRequest) -> tuple[Stop, ...]:
+    """The route search here, and `workers - 1` more in subprocesses; the best plan."""
+    opts = request.options
+    restart, n_workers = int(opts.get("restart", 30)), int(opts.get("workers", 1))
+    search = RouteSearch(inst, values, objective, rng, locked, restart)
+    if n_workers <= 1:
+        return search.run(budget)
+    deadline = None if request.time_limit_s is None else time.time() + request.time_limit_s
+    seeds = [request.seed + k for k in range(1, n_workers)]
+    with tempfile.TemporaryDirectory(prefix="pvt-ils-") as folder:
+        procs = workers.start_workers(inst, seeds, objective, locked, restart, budget.iterations,
+                                      deadline, Path(folder))
+        try:
+            mine = search.run(budget)
+            if request.cancelled and request.cancelled():
+                return mine
+            grace = None if deadline is None else max(0.0, deadline - time.time()) + WORKER_GRACE_S
+            found = [mine, *workers.collect(procs, grace)]
+        finally:
+            workers.stop_workers(procs)
+    return max(found, key=lambda stops: _plan_key(inst, stops, objective))
+
+
+def _plan_key(inst: Instance, stops: tuple[Stop, ...], objective: Objective) -> tuple[float, float]:
+    """Objective order of a plan (an infeasible one last); ties go to the earliest."""
+    s = score_plan(inst, Plan(stops))
+    if not s.feasible:
+        return (-math.inf, -math.inf)
+    return (s.expected_J, s.J) if objective.expected else (s.J, s.expected_J)
 
 
 def _check_locked(inst: Instance, locked: tuple[Stop, ...]) -> None:

@@ -229,6 +229,28 @@ class Route:
             ok &= extra <= m.d_limit - self.length + 1e-9
         return shift, ok
 
+    def replacement_table(self, cand: np.ndarray, at: np.ndarray) -> np.ndarray:
+        """feasible[c, a]: can cand[c] take the place of the visit at route position at[a]?
+
+        O(1) per pair from the schedule: cand[c] starts after the visit before at[a] and
+        drives on to the visit after it; that visit may arrive at most its slack later
+        (its arrival in this route plus wait and MaxShift), so every later one keeps its
+        window and the end stays in reach."""
+        m = self.m
+        n_pts = m.n_points
+        pts = np.asarray(self.pts)
+        prev, nxt = pts[at - 1], pts[at + 1]
+        row = cand[:, None] * n_pts
+        s = np.maximum(self.dep[at - 1][None, :] + m.TT_T_flat[row + prev[None, :]], m.open[cand][:, None])
+        shift = s + m.dur[cand][:, None] + m.TT_flat[row + nxt[None, :]] - self.arr[at + 1][None, :]
+        ok = (s <= m.latest[cand][:, None] + EPS) & (shift <= self.slack[at + 1][None, :] + EPS)
+        if m.d_limit is not None:
+            here = pts[at]
+            extra = (m.D_T_flat[row + prev[None, :]] + m.D_flat[row + nxt[None, :]]
+                     - (m.D[prev, here] + m.D[here, nxt])[None, :])
+            ok &= extra <= m.d_limit - self.length + 1e-9
+        return ok
+
     def insert(self, node: int, gap: int) -> None:
         self.pts.insert(gap + 1, int(node))
         self.update()

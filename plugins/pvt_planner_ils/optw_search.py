@@ -2,11 +2,14 @@
 
 One iteration: shake (remove a run of consecutive visits, Vansteenwegen et al. 2009), refill by insertion — first, with some probability, without the
 nodes just removed, so the route must change — then shorten the route (relocations and
-reversals that cut travel time), swap visits for richer unrouted nodes, and refill. The
+reversals that cut travel time), swap visits in place for richer unrouted nodes (every
+pair tested at once from the route's slack, O(1) each), and refill. The
 ratio value^power / shift is drawn per iteration from a few powers and jittered, so
 refills differ.
 
-Acceptance: the new route replaces the current one (a random walk); every `restart`
+Acceptance: a route no worse than the current one replaces it; a worse one with
+probability exp(−loss / T), T cooling linearly from `anneal` × the best score to 0 over the
+budget (simulated-annealing-like; `anneal` = 0 gives a plain random walk); every `restart`
 iterations without a new best, the search goes back to the best. Orienteering routes
 often get stuck in one region of the map, so for the first `explore` part of the budget a
 route that has not improved for `patience` iterations is dropped for a new one grown
@@ -35,6 +38,8 @@ class Tuning:
     tabu: float = 0.3  # chance that a refill first leaves out the nodes just removed
     window: int = 12  # relocations and reversals span at most this many places
     replace: bool = True
+    shake_share: float = 0.5  # the shake removes at most this share of the free visits
+    anneal: float = 0.005  # temperature at the start, as a share of the best score (0: off)
     explore: float = 0.7  # part of the budget in which stuck routes are regrown
     patience: int = 150  # iterations without improving a route before regrowing it
 
@@ -103,38 +108,27 @@ class RouteSearch:
         return route
 
     def replace(self, route: Route) -> bool:
-        """Swap one visit for an unrouted node worth more where that fits (the largest
-        gain first), while such a swap exists."""
+        """Swap one visit, in its place, for an unrouted node worth more where that fits
+        (the largest gain first), while such a swap exists: every pair at once, O(1) each
+        from the route's slack."""
         m = self.m
         changed = False
         for _ in range(10):
             out: np.ndarray = np.zeros(len(m.value), bool)
             out[route.pts] = True
             pool = m.free[~out[m.free]]
-            if len(pool) == 0:
+            at = np.flatnonzero(self.is_free[route.pts])
+            if len(pool) == 0 or len(at) == 0:
                 return changed
-            best = None
-            for i in np.flatnonzero(self.is_free[route.pts]).tolist():
-                v = route.pts[i]
-                richer = pool[m.value[pool] > m.value[v] + 1e-9]
-                if len(richer) == 0:
-                    continue
-                trial = route.copy()
-                trial.remove([i])
-                shift, ok = trial.insertion_table(richer)
-                fits = ok.any(axis=1)
-                if not fits.any():
-                    continue
-                gain = np.where(fits, m.value[richer] - m.value[v], -np.inf)
-                r = int(np.argmax(gain))
-                if best is None or gain[r] > best[0]:
-                    g = int(np.argmin(np.where(ok[r], shift[r], np.inf)))
-                    best = (float(gain[r]), trial, int(richer[r]), g)
-            if best is None:
+            gain = m.value[pool][:, None] - m.value[np.asarray(route.pts)[at]][None, :]
+            worth = gain > 1e-9
+            if not worth.any():
                 return changed
-            _, trial, node, g = best
-            trial.insert(node, g)
-            route.pts = trial.pts
+            ok = route.replacement_table(pool, at) & worth
+            if not ok.any():
+                return changed
+            c, a = np.unravel_index(int(np.argmax(np.where(ok, gain, -np.inf))), ok.shape)
+            route.pts[int(at[a])] = int(pool[c])
             route.update()
             changed = True
         return changed
@@ -173,6 +167,15 @@ class RouteSearch:
             route = self.fill(route, power, tune.noise)
         return route
 
+    def _accept(self, new: Route, old: Route, best: Route, spent: float) -> bool:
+        """Simulated-annealing-like: a worse route is kept with probability
+        exp(-loss / T), T cooling linearly from `anneal` × best score to 0."""
+        loss = old.score - new.score
+        if loss <= 1e-9:
+            return True
+        temp = self.tune.anneal * best.score * (1.0 - spent)
+        return temp > 0 and self.rng.random() < float(np.exp(-loss / temp))
+
     # -- the search ------------------------------------------------------------------------
     def run(self, budget: Budget) -> tuple[Stop, ...]:
         m, tune = self.m, self.tune
@@ -193,9 +196,12 @@ class RouteSearch:
                 settled = True
                 if regrown:
                     route = best.copy()
+            before = route.copy() if tune.anneal else route
             n_free, removed = self.shake(route, at, strength)
             route = self.improve(route, removed)
             budget.tick()
+            if tune.anneal and not self._accept(route, before, best, budget.fraction()):
+                route = before
             if route.score > grown_best + 1e-9:
                 grown_best, grown_stale = route.score, 0
             else:
@@ -208,7 +214,7 @@ class RouteSearch:
                 strength += 1
                 stale += 1
             at += strength
-            if strength > max(1, n_free // 3):
+            if strength > max(1, int(n_free * tune.shake_share)):
                 strength = 1
             if stale and stale % self.restart == 0:
                 route = best.copy()

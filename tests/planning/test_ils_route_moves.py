@@ -1,0 +1,73 @@
+"""The route search's O(1) swap test and its parallel restarts (`ils:workers=N`).
+
+The swap test (`Route.replacement_table`) must say exactly what rescheduling the swapped
+route says; a run with workers keeps worker 0's plan unless another is better, so with a
+seed and an iteration budget it is reproducible and never worse than one worker."""
+
+from __future__ import annotations
+
+import random
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pvt_planner_ils.optw import Route, additive_values
+from pvt_planner_ils.optw_search import RouteSearch
+from pvt_planner_ils.search import Objective
+
+from pvt_app.bench.optw_files import OPTW_DIR_ENV, locate_optw, read_optw
+from pvt_app.planning.run import run_planner
+
+OPTW = locate_optw(Path(__file__).resolve().parents[3] / "shared" / "benchmarks" / "optw")
+needs_optw = pytest.mark.skipif(OPTW is None, reason=f"OPTW benchmarks not found: set ${OPTW_DIR_ENV}")
+
+
+def _search(name: str, folder: str = "solomon") -> RouteSearch:
+    assert OPTW is not None
+    inst = read_optw(OPTW / folder / f"{name}.txt")
+    values = additive_values(inst)
+    assert values is not None
+    return RouteSearch(inst, values, Objective(), random.Random(0))
+
+
+@needs_optw
+@pytest.mark.parametrize("name", ["r101", "c201", "rc105"])
+def test_swap_test_agrees_with_rescheduling_every_swap(name):
+    search = _search(name)
+    m = search.m
+    checked = 0
+    for power in (1.0, 3.0):
+        route = search.construct(power=power)
+        assert route.feasible
+        out = np.ones(len(m.value), bool)
+        out[route.pts] = False
+        pool = m.free[out[m.free]]
+        at = np.flatnonzero(search.is_free[route.pts])
+        table = route.replacement_table(pool, at)
+        for c, node in enumerate(pool.tolist()):
+            for a, place in enumerate(at.tolist()):
+                pts = list(route.pts)
+                pts[place] = node
+                assert bool(table[c, a]) == Route(m, pts).feasible, (node, place)
+                checked += 1
+        assert table.any() and not table.all()  # both verdicts occur
+    assert checked > 1000
+
+
+@needs_optw
+def test_replace_keeps_the_route_feasible_and_never_loses_score():
+    search = _search("r202")
+    route = search.construct(power=1.0)
+    before = route.score
+    search.replace(route)
+    assert route.feasible and route.score >= before
+
+
+@needs_optw
+def test_two_workers_are_reproducible_and_no_worse_than_one():
+    assert OPTW is not None
+    inst = read_optw(OPTW / "solomon" / "r201.txt")
+    one = run_planner("ils:iterations=20", inst, seed=4).score
+    runs = [run_planner("ils:iterations=20:workers=2", inst, seed=4) for _ in range(2)]
+    assert runs[0].plan.stops == runs[1].plan.stops
+    assert runs[0].score.feasible and runs[0].score.J >= one.J
