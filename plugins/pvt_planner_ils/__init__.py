@@ -35,7 +35,7 @@ from pvt_planner_ils.optw_search import RouteSearch
 from pvt_planner_ils.search import Budget, Objective
 from pvt_planner_ils.views import ViewModel
 
-WORKER_GRACE_S = 1.0  # how long after the time limit a worker's answer is still awaited
+WORKER_GRACE_S = 0.5  # how long after the time limit a worker's answer is still awaited
 
 
 class IlsPlanner:

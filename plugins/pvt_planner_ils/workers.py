@@ -25,7 +25,7 @@ from pvt_planner_ils.optw import additive_values
 from pvt_planner_ils.optw_search import RouteSearch
 from pvt_planner_ils.search import Budget, Objective
 
-STOP_MARGIN_S = 0.15  # a worker stops this long before the deadline, to answer in time
+STOP_MARGIN_S = 0.25  # a worker stops this long before the deadline, to answer in time
 
 
 def _job(inst: Instance, seed: int, objective: Objective, locked: tuple[Stop, ...],
