@@ -8,7 +8,8 @@ Two searches behind one plugin:
 - the plain OPTW (explicit nodes, each face at exactly one node, so scores add up):
   `optw_search.RouteSearch` on `optw.RouteModel`, a classic route with start times, waits
   and MaxShift slack, numpy insertion (score^power / shift), shake by removing a run of
-  visits, route shortening and swaps, restarts from the best and regrowth of stuck routes.
+  visits, route shortening and swaps, restarts from the best and regrowth of stuck routes;
+  `workers=N` runs N of them with different seeds in parallel (`workers.py`).
 
 Whatever the search returns is re-scored with `score_plan`; an infeasible result falls
 back to the best feasible plan seen (at worst the locked stops alone).
