@@ -7,6 +7,7 @@ reported OPTIMAL for a plan that drove the long leg, while a plan stopping at po
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from pvt_app.errors import InputError
@@ -62,7 +63,8 @@ def test_float_noise_in_shortest_paths_is_accepted():
 
 def test_unreachable_pairs_do_not_count_as_a_shorter_way():
     dist = [[0.0, None, 10.0], [None, 0.0, 10.0], [10.0, 10.0, 0.0]]
-    instance_from_dict(_doc(dist))  # null is no distance: nothing to compare
+    inst = instance_from_dict(_doc(dist))  # null is no distance: nothing to compare, not refused
+    assert np.isinf(inst.dist[0, 1]) and inst.dist[0, 2] == 10.0
 
 
 def test_the_default_leaves_the_content_hash_as_before():
