@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from pvt_app.limits import Limits, over
+from pvt_app.files.limits import Limits, over
 from pvt_coarse_geo.georaster import (
     GeoRasterProblem,
     SiteFrame,

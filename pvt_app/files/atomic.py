@@ -73,6 +73,6 @@ def write_json_atomic(path: str | Path, data: Any) -> Path:
 
 def read_json(path: str | Path) -> Any:
     """The parsed JSON of `path`; a missing file or bad JSON is an InputError naming it."""
-    from pvt_app.jsonload import loads_strict
+    from pvt_app.files.jsonload import loads_strict
 
     return loads_strict(read_text(path), path)

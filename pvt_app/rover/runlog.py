@@ -286,7 +286,7 @@ class RunRecord:
 def read_run(run_dir: str | Path) -> RunRecord:
     """Read a run directory; a last log line cut off by a crash is ignored."""
     from pvt_app.boundary import read_text
-    from pvt_app.jsonload import loads_strict
+    from pvt_app.files.jsonload import loads_strict
     from pvt_app.rover.runstate import effective_status, inside
 
     d = Path(run_dir)

@@ -125,7 +125,7 @@ class SiteDraft:
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
         from pvt_app.boundary import read_text
-        from pvt_app.yamlload import load_yaml
+        from pvt_app.files.yamlload import load_yaml
 
         text = read_text(self.path)
         self.plain: dict[str, Any] = load_yaml(text, self.path)

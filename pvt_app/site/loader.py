@@ -10,7 +10,7 @@ from pydantic import BaseModel, ValidationError
 
 from pvt_app.boundary import reading
 from pvt_app.errors import InputError, excerpt, key_path
-from pvt_app.limits import site_problem
+from pvt_app.files.limits import site_problem
 from pvt_app.site.contract import LoadedSite
 from pvt_app.site.schema import Site
 
@@ -68,7 +68,7 @@ def _load(path: Path, host: PluginHost) -> LoadedSite:
 
 
 def _read_yaml(path: Path) -> Any:
-    from pvt_app.yamlload import read_yaml
+    from pvt_app.files.yamlload import read_yaml
 
     data = read_yaml(path)
     if not isinstance(data, dict):

@@ -11,7 +11,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
-from pvt_app.limits import Limits
+from pvt_app.files.limits import Limits
 from pvt_app.optwind.instance import ScoreValue
 from pvt_app.optwind.thresholds import PRESETS, ComponentThresholds, VectorThresholds
 
