@@ -129,11 +129,15 @@ def run_command(fn: Callable[[Any], int], args: Any) -> int:
         raise
 
 
+#: pvt's own errors (and Ctrl-C): they pass the containment wrappers below unchanged.
+PVT_ERRORS: tuple[type[BaseException], ...] = (InputError, OutputError, PlanError, KeyboardInterrupt)
+
+
 @contextmanager
 def plugin_code(kind: str, name: str, passing: tuple[type[BaseException], ...] = ()) -> Iterator[None]:
     """Plugin code runs in here: whatever it raises that is not one of pvt's own errors (or
     `passing`) is a PluginFault naming it; sys.exit() inside it too."""
-    ours: tuple[type[BaseException], ...] = (InputError, OutputError, PlanError, KeyboardInterrupt, *passing)
+    ours: tuple[type[BaseException], ...] = (*PVT_ERRORS, *passing)
     try:
         yield
     except ours:
@@ -148,7 +152,7 @@ def plugin_code(kind: str, name: str, passing: tuple[type[BaseException], ...] =
 def reading(path: str | Path, key: str | None = None, passing: tuple[type[BaseException], ...] = ()) -> Iterator[None]:
     """Anything going wrong while this file is read and checked is bad input naming it
     (except pvt's own errors and `passing`: a reader's own, already clear, problems)."""
-    ours: tuple[type[BaseException], ...] = (InputError, OutputError, PlanError, KeyboardInterrupt, SystemExit, *passing)
+    ours: tuple[type[BaseException], ...] = (*PVT_ERRORS, SystemExit, *passing)
     try:
         yield
     except ours:
