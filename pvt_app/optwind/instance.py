@@ -95,6 +95,28 @@ class NodeSpec(_Strict):
     views: list[NodeView] = []
 
 
+OVERLAP_FORMAT = "overlap/1"
+Overlap = Annotated[float, Field(gt=0.0, le=1.0)]
+
+
+class ViewOverlapSpec(_Strict):
+    """Which views' footprints on the coarse model overlap (grid form only; docs/optwind.md).
+
+    A view is a (position, face) pair: the camera at the position aimed at the face. Links
+    hold pairs of indices into `views` whose footprints share at least `min_overlap` of the
+    smaller one and whose relative view angle is within the instance's ceiling; whether two
+    *pictures* (with their divisions) link also needs the relative illumination limit,
+    which the reader evaluates from the `sun` table.
+    """
+
+    format: Literal["overlap/1"]
+    min_overlap: Overlap = Field(description="the shared share of the smaller footprint the world required")
+    views: list[tuple[Annotated[int, Field(ge=0)], Annotated[int, Field(ge=0)]]] = Field(
+        description="(position, face) pairs")
+    links: list[tuple[Annotated[int, Field(ge=0)], Annotated[int, Field(ge=0)], Overlap]] = Field(
+        description="(view index, view index, overlap): shared area / smaller footprint")
+
+
 class InstanceFile(_Strict):
     """The JSON document; `docs/optwind.schema.json` is generated from this model."""
 
@@ -109,6 +131,7 @@ class InstanceFile(_Strict):
     thresholds: Thresholds = VectorThresholds()
     rover: RoverSpec
     failure: FailureSpec = FailureSpec()
+    view_overlap: ViewOverlapSpec | None = None
 
     @model_validator(mode="after")
     def _shapes(self) -> InstanceFile:
@@ -134,7 +157,21 @@ class InstanceFile(_Strict):
                 for v in node.views:
                     if v.face >= n_faces:
                         raise ValueError(f"nodes[{i}].views: face {v.face} is not < {n_faces}")
+        if self.view_overlap is not None:
+            _check_overlap(self.view_overlap, self.nodes is None, n_pos, n_faces)
         return self
+
+
+def _check_overlap(spec: ViewOverlapSpec, grid: bool, n_pos: int, n_faces: int) -> None:
+    if not grid:
+        raise ValueError("view_overlap: expected the grid form (divisions, view, sun), not `nodes`")
+    for i, (l, p) in enumerate(spec.views):
+        if l >= n_pos or p >= n_faces:
+            raise ValueError(f"view_overlap.views[{i}]: expected (position < {n_pos}, face < {n_faces}), got [{l}, {p}]")
+    n = len(spec.views)
+    for k, (i, j, _) in enumerate(spec.links):
+        if not i < j < n:
+            raise ValueError(f"view_overlap.links[{k}]: expected view indices i < j < {n}, got [{i}, {j}]")
 
 
 def _check_matrix(rows: list[list[Any]], n_rows: int, n_cols: int, name: str) -> None:
@@ -298,11 +335,16 @@ class Instance:
         if doc["positions"]["triangle_inequality"] == "check":
             # the default leaves the hash as it was before the key existed: old plans still match
             del doc["positions"]["triangle_inequality"]
+        if doc["view_overlap"] is None:
+            del doc["view_overlap"]  # optional section: absent leaves the hash as it was
         canonical = json.dumps(doc, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(canonical.encode()).hexdigest()[:16]
 
     def to_json(self) -> dict[str, Any]:
-        return self.spec.model_dump(mode="json", exclude_none=False)
+        doc = self.spec.model_dump(mode="json", exclude_none=False)
+        if doc["view_overlap"] is None:
+            del doc["view_overlap"]  # files without the section read as before
+        return doc
 
 
 def instance_from_dict(data: Any, source: str = "<memory>") -> Instance:

@@ -177,6 +177,14 @@ class Failure(_Strict):
     lambda_d_per_m: NonNeg = 0.0
 
 
+class ViewOverlapOption(_Strict):
+    """Whether and how the world writes the view-overlap graph into the instance."""
+
+    write: bool = True
+    min_overlap: Annotated[float, Field(gt=0.0, le=1.0)] = Field(
+        0.5, description="shared footprint area / the smaller footprint for two views to link")
+
+
 def _thresholds(value: Any) -> Any:
     if isinstance(value, str):
         if value not in PRESETS:
@@ -209,6 +217,9 @@ class Site(_Strict):
     scores: Scores = Scores()
     failure: Failure = Failure()
     limits: Limits = Limits()
+    view_overlap: ViewOverlapOption | None = Field(
+        None, description="write the view-overlap graph into the instance (docs/optwind.md); "
+        "off when absent, so existing instances keep their hash")
 
     @model_validator(mode="after")
     def _other_body_needs_a_day(self) -> Site:

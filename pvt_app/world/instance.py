@@ -6,6 +6,7 @@ import numpy as np
 
 from pvt_app.optwind.instance import FORMAT, Instance, instance_from_dict
 from pvt_app.world.build import World
+from pvt_app.world.overlap import view_overlap
 
 
 def _xy_rows(table: np.ndarray) -> list[list[list[float] | None]]:
@@ -41,4 +42,7 @@ def world_instance(world: World) -> Instance:
         },
         "failure": site.failure.model_dump(mode="json"),
     }
+    option = site.view_overlap
+    if option is not None and option.write:
+        doc["view_overlap"] = view_overlap(world, option.min_overlap)
     return instance_from_dict(doc, f"{world.loaded.path} (built)")
