@@ -27,10 +27,12 @@ from pvt_app.errors import PlanError
 from pvt_app.hookspecs import Register, hookimpl
 from pvt_app.optwind.contract import Option, PlannerPlugin, PlanRequest
 from pvt_app.optwind.instance import Instance
+from pvt_app.optwind.overlap import DEFAULT_LINK_WEIGHT, OverlapGraph, with_views_per_face
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import achievable_max, score_plan
 from pvt_planner_ils import workers
 from pvt_planner_ils.general import Entry, SequenceSearch
+from pvt_planner_ils.model import ModelObjective
 from pvt_planner_ils.optw import Additive, additive_values
 from pvt_planner_ils.optw_search import RouteSearch
 from pvt_planner_ils.search import Budget, Objective
@@ -46,8 +48,15 @@ class IlsPlanner:
     options: tuple[Option, ...] = (
         Option("iterations", int, 0, "stop after this many iterations (0: run until the time limit, "
                "10 s by default); with a seed this makes runs reproducible", minimum=0),
-        Option("objective", str, "value", "maximise the value J, or the expected value (eq. 3.11)",
-               choices=("value", "expected")),
+        Option("objective", str, "value", "maximise the value J, the expected value (eq. 3.11), "
+               "or `model`: J less link_weight per extra connected component of the pictures of "
+               "a wall section (needs the instance's view_overlap; beyond the thesis, "
+               "docs/optwind.md)", choices=("value", "expected", "model")),
+        Option("views_per_face", int, 0, "let each face earn its step for up to this many paired "
+               "views (0: the instance's caps, two views by default); the plan is still "
+               "reported with the thesis value", minimum=0, maximum=100),
+        Option("link_weight", float, DEFAULT_LINK_WEIGHT, "objective=model: J given up per extra "
+               "component of a section's pictures", minimum=0.0),
         Option("anchors", bool, True, "also image valid views that earn nothing yet, so that a "
                "later view can pair with them (general OPTWIND only)"),
         Option("restart", int, 30, "go back to the best solution after this many iterations "
@@ -61,7 +70,7 @@ class IlsPlanner:
 
     def plan(self, instance: Instance, request: PlanRequest) -> Plan:
         opts = request.options
-        objective = Objective(expected=opts.get("objective", "value") == "expected")
+        objective = _objective(instance, opts)
         budget = Budget.of(int(opts.get("iterations", 0)), request.time_limit_s,
                            request.cancelled, request.progress)
         rng = random.Random(request.seed)
@@ -72,7 +81,9 @@ class IlsPlanner:
         model = opts.get("model", "auto")
         if model == "route" and values is None:
             raise PlanError("ils: model=route needs an instance whose scores add up (plain OPTW)")
-        if values is not None and model != "sequence":
+        if isinstance(objective, ModelObjective) and model == "route":
+            raise PlanError("ils: objective=model needs the sequence model (model=auto or sequence)")
+        if values is not None and model != "sequence" and type(objective) is Objective:
             stops = _route_search(instance, values, objective, rng, locked, budget, request)
         else:
             stops = self._sequence(instance, locked, objective, budget, rng, opts)
@@ -80,17 +91,30 @@ class IlsPlanner:
 
     def _sequence(self, inst: Instance, locked: tuple[Stop, ...], objective: Objective,
                   budget: Budget, rng: random.Random, opts: dict) -> tuple[Stop, ...]:
-        vm = ViewModel(inst, anchors=bool(opts.get("anchors", True)))
+        k = int(opts.get("views_per_face", 0))
+        vm = ViewModel(with_views_per_face(inst, k), anchors=bool(opts.get("anchors", True)))
         search = SequenceSearch(vm, objective, rng, int(opts.get("restart", 30)))
         start: list[Entry] = [(s.node, tuple(s.faces)) for s in locked]
         if not search.walk(start).feasible:
             raise PlanError("ils: the locked stops alone break a schedule rule; "
                             "score them to see which")
-        entries, walked = search.run(start, budget, achievable_max(inst))
+        # the thesis bound stops the search early; it does not bound J_k or the model key
+        upper = achievable_max(inst) if not k and type(objective) is Objective else None
+        entries, walked = search.run(start, budget, upper)
         return tuple(
             Stop(node, faces_, locked=fixed is not None)
             for (node, fixed), faces_ in zip(entries, walked.faces)
         )
+
+
+def _objective(inst: Instance, opts: dict) -> Objective:
+    name = opts.get("objective", "value")
+    if name != "model":
+        return Objective(expected=name == "expected")
+    if inst.explicit:
+        raise PlanError("ils: objective=model needs a grid instance with a view_overlap section")
+    return ModelObjective(graph=OverlapGraph(inst), weight=float(opts.get("link_weight", DEFAULT_LINK_WEIGHT)),
+                          n_positions=inst.n_positions)
 
 
 def _route_search(inst: Instance, values: Additive, objective: Objective, rng: random.Random,

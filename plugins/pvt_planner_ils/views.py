@@ -257,7 +257,7 @@ class ViewModel:
                     room = cap[f] - earned[f]
                     a = anchors[f]
                     gain = 0.0
-                    if room > ROOM and (not a or compat[f][vid] & a):
+                    if room > ROOM and not a >> vid & 1 and (not a or compat[f][vid] & a):
                         gain = score if score < room else room
                     anchors[f] = a | (1 << vid)
                     w = 0.0
@@ -308,6 +308,8 @@ class ViewModel:
             if room <= ROOM:
                 continue
             a = anchors[f]
+            if a >> vid & 1:
+                continue  # the same view again adds nothing (k views per face, docs/optwind.md)
             if not a or compat[f][vid] & a:
                 paying.append((score if score < room else room, f))
             elif self.anchors:

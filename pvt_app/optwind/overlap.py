@@ -25,7 +25,7 @@ from pvt_app.errors import PlanError
 from pvt_app.optwind.instance import FaceSpec, Instance
 from pvt_app.optwind.plan import Plan
 from pvt_app.optwind.thresholds import ComponentThresholds
-from pvt_app.optwind.value import TOL, score_plan
+from pvt_app.optwind.value import TOL, ViewRating, check_view, pair_reason, score_plan
 
 DEFAULT_LINK_WEIGHT = 1.0  # J per extra component: a lone pair (cap 1.0) is then worth nothing
 
@@ -195,6 +195,28 @@ def with_views_per_face(inst: Instance, k: int | None) -> Instance:
     return Instance(inst.spec.model_copy(update={"faces": faces}), inst.source)
 
 
+def k_views_value(inst: Instance, plan: Plan, k: int) -> float:
+    """J with each face earning its step for up to k views (DESIGN §5's rules otherwise): a
+    valid view earns when it is the face's first or pairs with an earlier valid one, and the
+    same view (node, face) imaged again earns nothing (with k = 2 it never could). The
+    schedule is not checked here: score_plan says whether the plan is feasible."""
+    earned = np.zeros(inst.n_faces)
+    seen: dict[int, list[tuple[int, ViewRating]]] = {}
+    for stop in plan.stops:
+        for face in stop.faces:
+            check = check_view(inst, stop.node, face)
+            if check.reason:
+                continue
+            earlier = seen.setdefault(face, [])
+            repeat = any(node == stop.node for node, _ in earlier)
+            room = k * float(inst.step[face]) - earned[face]
+            pairs = not earlier or any(pair_reason(inst, r, check.rating) == "" for _, r in earlier)
+            if not repeat and room > 1e-12 and pairs:
+                earned[face] += min(check.score, room)
+            earlier.append((stop.node, check.rating))
+    return float(earned.sum())
+
+
 @dataclass(frozen=True)
 class ModelValue:
     J_k: float
@@ -210,5 +232,5 @@ def model_value(inst: Instance, plan: Plan, views_per_face: int | None = None,
                 weight: float = DEFAULT_LINK_WEIGHT, graph: OverlapGraph | None = None) -> ModelValue:
     """The model objective of a plan (module docstring); J_k by the one value function."""
     graph = graph or OverlapGraph(inst)
-    J_k = score_plan(with_views_per_face(inst, views_per_face), plan).J
+    J_k = score_plan(inst, plan).J if not views_per_face else k_views_value(inst, plan, views_per_face)
     return ModelValue(J_k, graph.report(plan_pictures(inst, plan)), weight)

@@ -107,6 +107,21 @@ def test_model_value_of_hand_made_plans():
     assert (b.J_k, b.report.excess, b.value) == (1.5, 0, 1.5)
 
 
+def test_k_views_value_counts_distinct_paired_views_up_to_k():
+    from pvt_app.optwind.overlap import k_views_value
+    from pvt_app.optwind.value import score_plan
+
+    # face 0 from positions 1 (0°) and 2 (30°); the same view at position 1 again
+    inst = toy()
+    plans = [((1, 0), (2, 0)), ((1, 0), (1, 0), (2, 0)), ((1, 0), (2, 0), (1, 0)), ((3, 1), (1, 0), (4, 1))]
+    for stops in plans:
+        plan = Plan(tuple(Stop(p, (f,)) for p, f in stops))
+        assert k_views_value(inst, plan, 2) == score_plan(inst, plan).J  # k = 2: the thesis J
+    again = Plan(tuple(Stop(p, (f,)) for p, f in ((1, 0), (2, 0), (1, 0))))
+    assert k_views_value(inst, again, 3) == 1.0  # the repeat earns nothing
+    assert model_value(with_overlap(inst, VIEWS, LINKS), again, views_per_face=3).J_k == 1.0
+
+
 def test_views_per_face_raises_the_caps_only():
     inst = toy(step=0.5, cap=1.0)
     three = with_views_per_face(inst, 3)
