@@ -7,16 +7,23 @@
 # north (the thesis's traced KML is not reproduced), the elevation (~1,500 m), the date (a
 # summer day, 2026-07-15; the field days are not given), and the hand-measured path lengths
 # (replaced by straight legs that keep 1 m from the rim).
+# What we change from the thesis, and why: the thesis's two-hour divisions let the sun move
+# up to 27.9° on a face within one division, more than Table 7.1's 15° relative illumination
+# limit, so two pictures the value function pairs (or the overlap graph links) in one
+# division could differ by more than the limit in reality. One-hour divisions (12) bring the
+# largest change within a division to 14.0°. The thesis's 8 m spacing already gives Table 7.1
+# pairs (relative view 5°–15°) for every face that has two valid views at all (achievable
+# 30.5 of J_max 36, the same with 4 m spacing), so the positions are the thesis's.
 # Times: 13:00–01:00 UTC is 05:27–17:27 local mean solar time (UTC − 113.22°/15 = UTC − 7 h 33 min;
 # 05:21–17:21 apparent solar time with the equation of time of −5.8 min: solar noon ≈ 19:39 UTC).
 name: kings-bowl
-description: King's Bowl pit, Idaho (thesis §7.1) — outline, 18 rim positions, 2-hour divisions, SPICE sun
+description: King's Bowl pit, Idaho (thesis §7.1) — outline, 18 rim positions, 1-hour divisions, SPICE sun
 body: earth
 location: {lat_deg: 42.96, lon_deg: -113.22, elevation_m: 1500}
 mission:
   start: "2026-07-15T13:00:00Z"
   duration: 12h
-  divisions: 6
+  divisions: 12          # the thesis had 6 (two hours): see the top
 sun: {model: spice}
 coarse_model:
   type: outline
@@ -40,4 +47,11 @@ camera:
   fov_deg: [40, 27]       # approximate: Canon EOS Rebel T3 (APS-C) with a wide lens setting
   pixels: [4272, 2848]
   height_m: 1.5           # tripod
+  # τ, the target 3D resolution (eq. 4.1/4.2; the experiments' 2τ coverage tolerance). Eq. 4.1
+  # at the typical range (median face range 46 m) gives 3 · 46 m · 2 tan(20°) / 4272 = 0.024 m,
+  # but eq. 4.2, which visibility applies with the view angle, then keeps only 22 of the 160
+  # views within the 43° view limit. 0.1 m is the smallest round τ that keeps all 160
+  # (the largest need is 0.081 m).
+  target_resolution_m: 0.1
 thresholds: table-7.1
+view_overlap: {min_overlap: 0.5}  # the view-overlap graph for ils:objective=model (docs/optwind.md)

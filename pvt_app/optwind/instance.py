@@ -100,7 +100,7 @@ Overlap = Annotated[float, Field(gt=0.0, le=1.0)]
 
 
 class ViewOverlapSpec(_Strict):
-    """Which views' footprints on the coarse model overlap (grid form only; docs/optwind.md).
+    """Which views' footprints on the coarse model overlap (docs/optwind.md).
 
     A view is a (position, face) pair: the camera at the position aimed at the face. Links
     hold pairs of indices into `views` whose footprints share at least `min_overlap` of the
@@ -158,13 +158,13 @@ class InstanceFile(_Strict):
                     if v.face >= n_faces:
                         raise ValueError(f"nodes[{i}].views: face {v.face} is not < {n_faces}")
         if self.view_overlap is not None:
-            _check_overlap(self.view_overlap, self.nodes is None, n_pos, n_faces)
+            _check_overlap(self.view_overlap, n_pos, n_faces)
         return self
 
 
-def _check_overlap(spec: ViewOverlapSpec, grid: bool, n_pos: int, n_faces: int) -> None:
-    if not grid:
-        raise ValueError("view_overlap: expected the grid form (divisions, view, sun), not `nodes`")
+def _check_overlap(spec: ViewOverlapSpec, n_pos: int, n_faces: int) -> None:
+    """Indices in range. Either form may carry the section (a planner that rewrites a grid
+    instance with explicit nodes keeps it); only grid instances link pictures with it."""
     for i, (l, p) in enumerate(spec.views):
         if l >= n_pos or p >= n_faces:
             raise ValueError(f"view_overlap.views[{i}]: expected (position < {n_pos}, face < {n_faces}), got [{l}, {p}]")
