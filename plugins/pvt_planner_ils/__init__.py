@@ -32,7 +32,7 @@ from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import achievable_max, score_plan
 from pvt_planner_ils import workers
 from pvt_planner_ils.general import Entry, SequenceSearch
-from pvt_planner_ils.model import ModelObjective
+from pvt_planner_ils.model import ModelObjective, model_search
 from pvt_planner_ils.optw import Additive, additive_values
 from pvt_planner_ils.optw_search import RouteSearch
 from pvt_planner_ils.search import Budget, Objective
@@ -98,12 +98,17 @@ class IlsPlanner:
         if not search.walk(start).feasible:
             raise PlanError("ils: the locked stops alone break a schedule rule; "
                             "score them to see which")
-        # the thesis bound stops the search early; it does not bound J_k or the model key
-        upper = achievable_max(inst) if not k and type(objective) is Objective else None
-        entries, walked = search.run(start, budget, upper)
+        bridged: set[int] = set()
+        if isinstance(objective, ModelObjective):
+            entries, walked, bridged = model_search(vm, objective, rng, int(opts.get("restart", 30)),
+                                                    start, budget)
+        else:
+            # the thesis bound stops the search early; it does not bound J_k
+            upper = achievable_max(inst) if not k else None
+            entries, walked = search.run(start, budget, upper)
         return tuple(
-            Stop(node, faces_, locked=fixed is not None)
-            for (node, fixed), faces_ in zip(entries, walked.faces)
+            Stop(node, faces_, locked=fixed is not None and i not in bridged)
+            for i, ((node, fixed), faces_) in enumerate(zip(entries, walked.faces))
         )
 
 

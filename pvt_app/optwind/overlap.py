@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+from scipy import sparse
 
 from pvt_app.errors import PlanError
 from pvt_app.optwind.instance import FaceSpec, Instance
@@ -103,6 +104,48 @@ class OverlapGraph:
         for p, s in enumerate(self.section_of):
             out.setdefault(s, []).append(p)
         return {s: tuple(f) for s, f in out.items()}
+
+    @cached_property
+    def light(self) -> np.ndarray:
+        """[P, T, T] bool: the face is lit in both divisions and the sun moved within the
+        relative illumination limit between them (what `sun_close` says, as a table)."""
+        inst = self.inst
+        lit = np.isfinite(inst.sun_xy[..., 0]).T  # [P, T]
+        both = lit[:, :, None] & lit[:, None, :]
+        th = inst.thresholds
+        if th.relative_illumination_max_deg is None:
+            return both
+        if isinstance(th, ComponentThresholds):
+            xy = np.where(np.isfinite(inst.sun_xy), inst.sun_xy, 0.0).transpose(1, 0, 2)  # [P, T, 2]
+            diff = np.abs(xy[:, :, None, :] - xy[:, None, :, :])
+            return both & np.all(diff <= np.array(th.relative_illumination_max_deg) + TOL, axis=-1)
+        limit = float(th.relative_illumination_max_deg)
+        u = np.nan_to_num(inst.sun_u).transpose(1, 0, 2)  # [P, T, 3]
+        cos = np.clip(np.einsum("ptk,psk->pts", u, u), -1.0, 1.0)
+        return both & (np.degrees(np.arccos(cos)) <= limit + TOL)
+
+    @cached_property
+    def picture_matrix(self) -> sparse.csr_matrix:
+        """Links between every lit picture, as a [T·V, T·V] matrix over ids t·V + v (v a
+        view index): the `linked` rule for all pictures at once, for chain searches."""
+        inst = self.inst
+        spec = inst.spec.view_overlap
+        assert spec is not None
+        V, T = len(spec.views), inst.n_divisions
+        faces = np.array([p for _, p in spec.views], int).reshape(-1)
+        pairs = np.array([(i, j) for i, j, _ in spec.links] + [(v, v) for v in range(V)], int).reshape(-1, 2)
+        a, b = faces[pairs[:, 0]], faces[pairs[:, 1]]
+        lit = np.isfinite(inst.sun_xy[..., 0]).T  # [P, T]
+        light = self.light
+        both_a = lit[a][:, :, None] & lit[a][:, None, :]
+        ok = light[a] | (~both_a & light[b]) | np.eye(T, dtype=bool)[None]
+        ok &= lit[a][:, :, None] & lit[b][:, None, :]  # a bridge picture of a dark face is no use
+        e, t1, t2 = np.nonzero(ok)
+        rows = t1 * V + pairs[e, 0]
+        cols = t2 * V + pairs[e, 1]
+        n = T * V
+        m = sparse.coo_matrix((np.ones(len(rows), bool), (rows, cols)), shape=(n, n))
+        return (m + m.T).tocsr()
 
     def sun_close(self, t1: int, t2: int, face: int) -> bool | None:
         """Relative illumination of `face` between divisions within the limit; None when the

@@ -98,6 +98,25 @@ def test_pictures_link_only_within_the_relative_illumination_limit():
     assert g_loose.linked(Picture(0, 1, 0), Picture(1, 2, 0))
 
 
+def test_the_picture_matrix_is_the_linked_rule_for_every_lit_picture():
+    # three divisions: the sun 10° then 25° away from the first; face 1 unlit in the last
+    sun = ((LIT, LIT), ((10.0, 0.0), (10.0, 0.0)), ((25.0, 0.0), None))
+    th = {"angle_mode": "vector", "view_max_deg": 45, "illumination_deg": [0, 90],
+          "relative_view_deg": [20, 45], "relative_illumination_max_deg": 15}
+    g = OverlapGraph(with_overlap(toy(sun, thresholds=th), VIEWS, LINKS))
+    m = g.picture_matrix.toarray()
+    V = len(VIEWS)
+    for a in range(3 * V):
+        for b in range(3 * V):
+            if a == b:
+                continue
+            pa = Picture(a // V, *VIEWS[a % V])
+            pb = Picture(b // V, *VIEWS[b % V])
+            lit = all(np.isfinite(g.inst.sun_xy[p.division, p.face, 0]) for p in (pa, pb))
+            assert m[a, b] == (lit and g.linked(pa, pb)), (pa, pb)
+    assert m.any()
+
+
 def test_model_value_of_hand_made_plans():
     inst = with_overlap(toy(), VIEWS, LINKS)
     everything = Plan(tuple(Stop(p, (f,)) for p, f in ((1, 0), (2, 0), (3, 1), (4, 1))))

@@ -67,3 +67,22 @@ def test_k_views_per_face_keep_earning_and_the_thesis_value_is_still_reported():
     # plain ils with k views too (the value objective with raised caps)
     plain = run_planner("ils:views_per_face=3:iterations=30", inst, seed=0)
     assert len(plan_pictures(inst, plain.plan)) == 3
+
+
+def test_model_objective_bridges_components_with_a_picture_that_earns_nothing():
+    """Faces 0 and 1 each get a pair (J = 2), but the pairs do not link; position 5 sees
+    face 0 too obliquely to earn (60° > 45°), yet its picture links to both pairs: the
+    plan that adds it is one model."""
+    view = [[None, None], [(0.0, 0.0), None], [(30.0, 0.0), None], [None, (0.0, 0.0)],
+            [None, (30.0, 0.0)], [(60.0, 0.0), None]]
+    inst = grid_instance(view, [[(0.0, 0.0), (0.0, 0.0)]], np.ones((6, 6)) - np.eye(6))
+    views = [[1, 0], [2, 0], [3, 1], [4, 1], [5, 0]]
+    links = [[0, 1, 0.9], [2, 3, 0.9], [1, 4, 0.6], [2, 4, 0.6]]
+    inst = with_overlap(inst, views, links)
+    plain = run_planner("ils:iterations=30", inst, seed=0)
+    assert OverlapGraph(inst).report(plan_pictures(inst, plain.plan)).components == 2
+    model = run_planner("ils:objective=model:iterations=30", inst, seed=0)
+    assert model.score.J == 2.0
+    assert (5, 0) in _pictures(inst, model.plan)
+    assert OverlapGraph(inst).report(plan_pictures(inst, model.plan)).components == 1
+    assert not any(s.locked for s in model.plan.stops)  # a bridge stop is not a locked one
