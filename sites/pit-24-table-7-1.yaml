@@ -4,8 +4,9 @@
 # (docs/experiments.md). pit-24 itself keeps the §3.3 thresholds of Table 6.1.
 # What we add, and why (not in the thesis): pit-24's 24 synthesised positions stand halfway
 # out over the pit floor's edge and give a valid Table 7.1 pair on only 13.5 of 18 J of
-# faces; a ring of 48 rim positions (7.5° apart, 5 m back from the edge) gives pairs within
-# 5°–15° on every wall face that is ever lit in range, and 24 divisions (13.9 h) keep the
+# faces; rim positions 5 m back from the edge give pairs within 5°–15° on every wall face
+# that is ever lit in range (a ring of 24 already reaches J_max 18; we take 48, 7.5° apart,
+# so that more pictures overlap for plans that chain into one model), and 24 divisions (13.9 h) keep the
 # illumination change within a division at 7.1°, under half the 15° relative limit, so
 # pairs from one division or the next exist.
 name: pit-24-table-7-1
