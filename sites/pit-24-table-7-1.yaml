@@ -2,9 +2,9 @@
 # camera) with the thesis's field thresholds, Table 7.1 (view ≤ 43°, illumination 36°–78°,
 # relative view 5°–15°, relative illumination ≤ 15°), for the §7.1-style experiments
 # (docs/experiments.md). pit-24 itself keeps the §3.3 thresholds of Table 6.1.
-# What we add, and why (not in the thesis): pit-24's 24 synthesised positions stand halfway
-# out over the pit floor's edge and give a valid Table 7.1 pair on only 13.5 of 18 J of
-# faces; rim positions 5 m back from the edge give pairs within 5°–15° on every wall face
+# What we add, and why (not in the thesis): pit-24's 24 synthesised positions (across from
+# each column, just far enough back from the rim to see its face rows) give a valid Table 7.1
+# pair on only 13.5 of 18 J of faces; rim positions 5 m back from the edge give pairs within 5°–15° on every wall face
 # that is ever lit in range (a ring of 24 already reaches J_max 18; we take 48, 7.5° apart,
 # so that more pictures overlap for plans that chain into one model), and 24 divisions (13.9 h) keep the
 # illumination change within a division at 7.1°, under half the 15° relative limit, so
