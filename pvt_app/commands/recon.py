@@ -1,5 +1,5 @@
-"""`pvt reconstruct`, `pvt evaluate`, `pvt experiment planned-vs-random` and
-`pvt bench recon`: argument parsing and printing; the work is in the modules they call."""
+"""`pvt reconstruct`, `pvt evaluate`, `pvt experiment planned-vs-random`,
+`pvt experiment trajectories` and `pvt bench recon`: argument parsing and printing; the work is in the modules they call."""
 
 from __future__ import annotations
 
@@ -91,6 +91,20 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_trajectories(args: argparse.Namespace) -> int:
+    from pvt_app.recon.trajectories import trajectories, trajectories_text
+    from pvt_app.tasks.runner import RunnerOptions
+
+    planners = tuple(p.strip() for p in args.planners.split(",") if p.strip())
+    result = trajectories(open_project(args.site), planners=planners, trials=args.trials, seed=args.seed,
+                          pixels=args.pixels, workdir=args.workdir, max_features=args.max_features, tau_m=args.tau,
+                          progress=None if args.json else lambda m: print(m, file=sys.stderr), driver=args.driver,
+                          reconstructor=args.reconstructor, runner=RunnerOptions.from_args(args),
+                          figure=args.figure)
+    emit_result(result, lambda: trajectories_text(result), as_json=args.json, output=args.output, announce=False)
+    return 0
+
+
 def cmd_bench_recon(args: argparse.Namespace) -> int:
     from pvt_app.recon.bench import bench_recon, bench_recon_text
 
@@ -135,7 +149,7 @@ def add_commands(commands: CommandRegister) -> None:
     sp.add_argument("--json", action="store_true")
     sp.add_argument("-o", "--output", help="also write the JSON here")
 
-    commands.add("experiment", None, "experiments of the thesis (§7.2)")
+    commands.add("experiment", None, "experiments of the thesis (§7.1, §7.2)")
     sp = commands.add("planned-vs-random", cmd_experiment, "thesis §7.2: each face's planned pair vs random pairs",
                       group="experiment")
     sp.add_argument("site", help="site file or built-in name")
@@ -155,6 +169,8 @@ def add_commands(commands: CommandRegister) -> None:
 
     add_runner_arguments(sp)
 
+    _trajectories_command(commands)
+
     bp = commands.add("recon", cmd_bench_recon, "reconstruction time for N images of a simulated run", group="bench")
     bp.add_argument("--site", default="simple-pit")
     bp.add_argument("--images", default="16,32", help="image counts (default 16,32)")
@@ -165,6 +181,31 @@ def add_commands(commands: CommandRegister) -> None:
     _backend_arguments(bp)
     bp.add_argument("--json", action="store_true")
     bp.add_argument("-o", "--output")
+
+
+def _trajectories_command(commands: CommandRegister) -> None:
+    from pvt_app.recon.trajectories import DEFAULT_PLANNERS
+    from pvt_app.tasks.runner import add_runner_arguments
+
+    sp = commands.add("trajectories", cmd_trajectories, "thesis §7.1: whole planned, greedy and random image sets "
+                      "reconstructed and scored on one truth", group="experiment")
+    sp.add_argument("site", help="site file or built-in name")
+    sp.add_argument("--planners", default=",".join(DEFAULT_PLANNERS),
+                    help="comma list of planner specs such as ils:iterations=200; the first is the reference "
+                         f"(default {','.join(DEFAULT_PLANNERS)})")
+    sp.add_argument("--trials", type=int, default=1, help="random image sets, and plans of seed + trial (default 1)")
+    sp.add_argument("--seed", type=int, default=1)
+    sp.add_argument("--pixels", help="WIDTHxHEIGHT (default the site camera's)")
+    sp.add_argument("--max-features", type=int, default=4096)
+    sp.add_argument("--tau", type=float, help="3D resolution τ (m): a sample is covered within 2τ of the model "
+                    "(default: the site's camera.target_resolution_m, else eq. 4.1)")
+    sp.add_argument("--workdir", help="keep plans, runs and models here (default a temporary folder); finished "
+                    "renders and reconstructions are kept in WORKDIR/tasks and a rerun resumes from them")
+    sp.add_argument("--figure", metavar="PATH.png", help="write the covered wall of trial 0 of each trajectory")
+    _backend_arguments(sp)
+    sp.add_argument("--json", action="store_true")
+    sp.add_argument("-o", "--output", help="also write the JSON here")
+    add_runner_arguments(sp)
 
 
 def _backend_arguments(sp: argparse.ArgumentParser) -> None:

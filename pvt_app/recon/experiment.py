@@ -211,7 +211,7 @@ class Backends:
         return plugin
 
 
-def _reconstruct_pair(reconstructor: str, run_dir: Path, images: list[str], out: Path,
+def reconstruct_images(reconstructor: str, run_dir: Path, images: list[str], out: Path,
                       max_features: int) -> dict[str, Any]:
     """One model from `images` of a run: SfM, and the known-pose triangulation beside it.
     It runs in a task, so the reconstructor is found by name in this process's default host
@@ -235,7 +235,7 @@ def pair_task(reconstructor: str, run_dir: str, images: list[str], model_dir: st
     if scorer is None:
         scorer = _SCORERS[(truth, tau_m)] = FaceScorer(Path(truth), faces, tau_m)
     out = Path(model_dir)
-    outcome = _outcome(_reconstruct_pair(reconstructor, Path(run_dir), images, out, max_features), scorer, out, face)
+    outcome = _outcome(reconstruct_images(reconstructor, Path(run_dir), images, out, max_features), scorer, out, face)
     outcome["observable"] = scorer.observable(face, views, intrinsics)
     return outcome
 
@@ -245,13 +245,13 @@ def whole_task(reconstructor: str, run_dir: str, images: list[str], model_dir: s
     """The whole planned trajectory reconstructed together, each target face scored."""
     scorer = FaceScorer(Path(truth), faces, tau_m)
     out = Path(model_dir)
-    recon = _reconstruct_pair(reconstructor, Path(run_dir), images, out, max_features)
+    recon = reconstruct_images(reconstructor, Path(run_dir), images, out, max_features)
     points = read_points_ply(out / "points.ply") if recon["registered_images"] >= 2 else np.zeros((0, 3))
     return {"registered_images": recon["registered_images"], "input_images": recon["input_images"],
             "points": recon["points"], "faces": {str(face): scorer.score(points, face) for face in targets}}
 
 
-def _files_hash(run_dir: Path, images: list[str]) -> str:
+def files_hash(run_dir: Path, images: list[str]) -> str:
     """What a reconstruction's result depends on in the run: the pictures and the truth."""
     import hashlib
 
@@ -275,7 +275,7 @@ def _outcome(recon: dict[str, Any], scorer: FaceScorer, model_dir: Path, face: i
             "known_poses": {"points": int(len(known)), **scorer.score(known, face)}}
 
 
-def _serial(backends: Backends) -> dict[str, Any]:
+def serial_options(backends: Backends) -> dict[str, Any]:
     """The driver's `workers` option at 1, when it has one: the experiment's own tasks are
     the reconstructions, and the rover renders in the command process."""
     plugin = backends.project.host.one(ROVER_DRIVERS, backends.driver, None, "--driver")
@@ -295,7 +295,7 @@ def render_random_views(backends: Backends, plan: Any, score: Any, seed: int, pi
     world, inst = backends.project.world, backends.project.instance
     camera = site_camera(world.site, pixels)
     writer = RunLogWriter(out, overwrite=True)
-    mission = RoverMission(world, inst, plan, score, camera, seed, checked_options(plugin, _serial(backends)),
+    mission = RoverMission(world, inst, plan, score, camera, seed, checked_options(plugin, serial_options(backends)),
                            writer.dir)
     driver = plugin.open(mission)
     names = []
@@ -365,7 +365,7 @@ def _experiment(backends: Backends, trials: int, seed: int, planner: str, pixels
                         "limits against its positions (`pvt world` reports the achievable value)")
     say(f"planned with {result.label}: value {result.score.value_pct:.1f} %; simulating")
     simulate(project, load_plan(plan_path, inst), work / "planned", plan_path=plan_path, driver_name=backends.driver,
-             seed=seed, pixels=size, overwrite=True, options=_serial(backends))
+             seed=seed, pixels=size, overwrite=True, options=serial_options(backends))
     run = load_run(work / "planned")
     pairs = planned_pairs(result.score)
     stops = result.score.stops
@@ -388,7 +388,7 @@ def _experiment(backends: Backends, trials: int, seed: int, planner: str, pixels
         run_dir = run.root if kind == "planned" else work / "random"
         args = (backends.reconstructor, str(run_dir), names, str(work / "models" / model), *common, face,
                 [captures[kind][n] for n in names], intrinsics)
-        return Task(task_key("pair", backends.reconstructor, _files_hash(run_dir, names), model, max_features, tau,
+        return Task(task_key("pair", backends.reconstructor, files_hash(run_dir, names), model, max_features, tau,
                              face), pair_task, args, f"face {face} {model}")
 
     planned_tasks: dict[int, tuple[list[str], Task]] = {}
@@ -401,7 +401,7 @@ def _experiment(backends: Backends, trials: int, seed: int, planner: str, pixels
         random_tasks[face] = [pair("random", face, random_names[2 * (i * trials + t):2 * (i * trials + t) + 2],
                                    f"random_f{face:03d}_t{t:02d}") for t in range(trials)]
     everything = [c.image for c in run.captures]
-    whole_task_ = Task(task_key("whole", backends.reconstructor, _files_hash(run.root, everything), max_features, tau,
+    whole_task_ = Task(task_key("whole", backends.reconstructor, files_hash(run.root, everything), max_features, tau,
                                 sorted(pairs)),
                        whole_task, (backends.reconstructor, str(run.root), everything, str(work / "models" / "whole"),
                                     *common, sorted(pairs)), "whole trajectory")

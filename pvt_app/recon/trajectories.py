@@ -1,0 +1,404 @@
+"""The experiment of thesis §7.1 in simulation: whole trajectories reconstructed together.
+
+For each trial t (0 … trials − 1):
+
+1. Plan the site with every planner spec of `planners` (seed `seed + t`; options pass
+   through, e.g. `ils:iterations=200`). A deterministic planner gives the same plan every
+   trial, and since every task is keyed by its inputs, that plan is simulated and
+   reconstructed once. The *reference* trajectory is the first planner listed.
+2. A random image set (Fig. 7.6) of as many pictures as the reference plan takes that
+   trial: each picture a (division, position) node and a face aimed at, drawn uniformly
+   from every triple where the face is visible from the position and lit in the division
+   (the world's `visible` and `lit`, as `seeing_nodes`), without regard to the view,
+   illumination and stereo limits; distinct triples while there are enough of them.
+   Seeded by (`seed`, t).
+3. Render every image set as one task on the task runner (the planned ones by executing the
+   plan with the rover driver, the random ones with its `render_view`), all with the
+   driver seed `seed`, so that every set looks at the same truth terrain; then
+   reconstruct every image set as one task (incremental SfM of all its pictures, aligned
+   to the recorded poses, and the dense step of `pvt reconstruct`).
+4. Score each model against the truth (`pvt_app.recon.wall`):
+
+   - `covered_area_m2`: m² of the truth surface within 2τ of a model point;
+   - the *target wall*: the faces the reference trajectory of trial 0 aims a picture at,
+     where they are lit in some division and visible from some position — one target wall
+     for every row, random ones included; `wall_coverage` is its share (by area) within 2τ;
+   - `f_score` at 2τ: precision is the share of the model points near the target wall
+     (assigned to a target face within the faces' band, as the pair experiment assigns
+     points to faces) that lie within 2τ of the truth surface; recall is `wall_coverage`;
+   - `registered`: images in any model; `components`: the models the reconstructor made
+     (its `components`, or null when it does not report them).
+
+τ is the site's `camera.target_resolution_m`, else eq. 4.1 at the reference plan's median
+range (`default_tau`); `tau_m` overrides it. Workers reopen the site by its file and find
+the rover driver and the reconstructor by name in their default plugin host.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from pvt_app.errors import InputError
+from pvt_app.plugins import RECONSTRUCTORS
+from pvt_app.recon.experiment import Backends, default_tau, files_hash, reconstruct_images, serial_options
+from pvt_app.recon.wall import WallSamples, covered, target_wall
+from pvt_app.rover.contract import RENDER_VIEW, TRUTH_MESH
+from pvt_app.tasks.runner import ResultStore, RunnerOptions, Task, run_tasks, task_key
+
+if TYPE_CHECKING:
+    from pvt_app.planning.run import PlanResult
+    from pvt_app.world.project import Project
+
+Progress = Callable[[str], None] | None
+#: The planners of thesis §7.1: the time-window planner, greedy, and ILS.
+DEFAULT_PLANNERS = ("tointrep", "greedy", "ils")
+#: Planner plugins whose trajectories are rows of kind "greedy" (the rest are "planned").
+GREEDY_PLANNERS = frozenset({"greedy"})
+PLAN_TIME_LIMIT_S = 60.0
+#: Row fields whose medians over trials are reported.
+MEDIAN_FIELDS = ("images", "registered", "components", "covered_area_m2", "wall_coverage", "f_score")
+
+
+@dataclass(frozen=True)
+class Planned:
+    """One planner's plan of one trial, written where the render task reads it."""
+
+    spec: str
+    kind: str
+    trial: int
+    result: PlanResult
+    path: Path
+    digest: str
+
+
+def planner_kind(spec: str) -> str:
+    """"greedy" for a greedy planner's spec (any options), else "planned"."""
+    return "greedy" if spec.split(":", 1)[0].strip() in GREEDY_PLANNERS else "planned"
+
+
+def check_planners(specs: tuple[str, ...], host: Any) -> None:
+    """Every spec names a planner of `host` with options it declares, refused up front."""
+    from pvt_app.planning.run import parse_spec
+
+    if not specs:
+        raise InputError(None, "--planners", "expected at least one planner spec such as tointrep,greedy")
+    for spec in specs:
+        parse_spec(spec, host)
+
+
+def random_views(world: Any, count: int, rng: np.random.Generator) -> list[tuple[int, int, int]]:
+    """`count` (face, division, position) views drawn uniformly from every triple where the
+    face is visible from the position and lit in the division; distinct while the triples
+    last (a larger set repeats some, drawn with replacement)."""
+    lit, visible = np.asarray(world.lit, bool), np.asarray(world.visible, bool)  # [D, F], [P, F]
+    triples = np.argwhere(lit[:, None, :] & visible[None, :, :])  # rows (division, position, face)
+    if len(triples) == 0:
+        raise InputError(None, "site", "no face is both lit in a division and visible from a position: there "
+                         "is nothing to draw random pictures of")
+    picked = rng.choice(len(triples), count, replace=count > len(triples))
+    return [(int(f), int(t), int(p)) for t, p, f in triples[picked]]
+
+
+def target_faces(result: PlanResult) -> list[int]:
+    """The faces the plan aims a picture at."""
+    return sorted({view.face for stop in result.score.stops for view in stop.views})
+
+
+def plan_images(result: PlanResult) -> int:
+    """Pictures the plan takes."""
+    return sum(len(stop.views) for stop in result.score.stops)
+
+
+# --- tasks: each runs in a worker, which reopens the site and finds plugins by name ---------
+
+
+def render_planned_task(site: str, plan_path: str, out: str, driver: str, seed: int,
+                        pixels: tuple[int, int] | None) -> dict[str, Any]:
+    """Execute the plan at `plan_path` with the rover driver into the run directory `out`."""
+    from pvt_app.optwind.plan import load_plan
+    from pvt_app.recon.runfile import load_run
+    from pvt_app.rover.execute import simulate
+    from pvt_app.world.project import open_world
+
+    project = open_world(site)
+    simulate(project, load_plan(plan_path, project.instance), out, plan_path=plan_path, driver_name=driver, seed=seed,
+             pixels=pixels, overwrite=True, options=serial_options(Backends(project, driver)))
+    return {"run": out, "images": [c.image for c in load_run(out).captures]}
+
+
+def render_random_task(site: str, plan_path: str, out: str, driver: str, seed: int, pixels: tuple[int, int] | None,
+                       views: list[tuple[int, int, int]]) -> dict[str, Any]:
+    """Render (face, division, position) views with the driver's `render_view` into `out`
+    (the plan only gives the mission its context: the pictures do not depend on it)."""
+    from pvt_app.optwind.plan import load_plan
+    from pvt_app.optwind.value import score_plan
+    from pvt_app.recon.experiment import render_random_views
+    from pvt_app.world.project import open_world
+
+    project = open_world(site)
+    plan = load_plan(plan_path, project.instance)
+    names = render_random_views(Backends(project, driver), plan, score_plan(project.instance, plan), seed, pixels,
+                                [(f, t, p) for f, t, p in views], Path(out), None,
+                                meta={"experiment": "trajectories"})
+    return {"run": out, "images": names}
+
+
+class WallScorer:
+    """The truth's wall samples (every τ), the target wall among them, and the scores of
+    a model's points: covered area, wall coverage and F at 2τ."""
+
+    def __init__(self, truth_path: Path, faces: Any, tau_m: float, targets: list[int], lit_any: list[bool],
+                 visible_any: list[bool]) -> None:
+        from pvt_app.recon.faces import default_band_m
+        from pvt_app.recon.plyio import read_truth_mesh
+
+        self.faces, self.tau, self.band = faces, tau_m, default_band_m(faces)
+        self.mesh: Any = read_truth_mesh(truth_path)
+        self.samples = WallSamples.from_mesh(self.mesh, faces, tau_m, self.band)
+        wanted = np.zeros(len(lit_any), bool)
+        wanted[targets] = True
+        self.wanted = wanted & np.asarray(lit_any, bool) & np.asarray(visible_any, bool)  # [F]
+        self.target = target_wall(self.samples, wanted, np.asarray(lit_any, bool)[None],
+                                  np.asarray(visible_any, bool)[None])
+
+    @property
+    def target_area_m2(self) -> float:
+        return float(self.samples.area_m2[self.target].sum())
+
+    def score(self, points: np.ndarray) -> tuple[dict[str, Any], np.ndarray]:
+        """The scores of model `points` [N, 3] and the covered-sample mask."""
+        from pvt_app.recon.faces import assign_to_faces
+        from pvt_app.recon.metrics import distances_to_mesh, f_score
+
+        points = np.asarray(points, float).reshape(-1, 3)
+        hit = covered(self.samples.points, points, self.tau)
+        area = self.samples.area_m2
+        target_area = area[self.target].sum()
+        coverage = float(area[hit & self.target].sum() / target_area) if target_area else 0.0
+        face = assign_to_faces(points, self.faces, self.band) if len(points) else np.zeros(0, int)
+        near = points[(face >= 0) & self.wanted[np.maximum(face, 0)]]
+        precision = float(np.mean(distances_to_mesh(self.mesh, near) <= 2 * self.tau)) if len(near) else 0.0
+        return {"covered_area_m2": float(area[hit].sum()), "wall_coverage": coverage, "precision": precision,
+                "points_near_wall": int(len(near)), "f_score": f_score(precision, coverage)}, hit
+
+
+_WALLS: dict[tuple[Any, ...], WallScorer] = {}
+
+
+def wall_scorer(truth: str, faces: Any, tau_m: float, targets: list[int], lit_any: list[bool],
+                visible_any: list[bool]) -> WallScorer:
+    """The scorer for these inputs, built once per process."""
+    key = (truth, tau_m, tuple(targets), tuple(lit_any), tuple(visible_any))
+    if key not in _WALLS:
+        _WALLS[key] = WallScorer(Path(truth), faces, tau_m, targets, lit_any, visible_any)
+    return _WALLS[key]
+
+
+def reconstruct_set_task(reconstructor: str, run_dir: str, images: list[str], model_dir: str, max_features: int,
+                         truth: str, faces: Any, tau_m: float, targets: list[int], lit_any: list[bool],
+                         visible_any: list[bool]) -> dict[str, Any]:
+    """One image set reconstructed together and scored; the covered-sample mask is kept
+    beside the model (covered.npy) for the figure."""
+    from pvt_app.recon.plyio import read_points_ply
+    from pvt_app.recon.reconstruct import ReconstructionError
+
+    out = Path(model_dir)
+    try:
+        recon = reconstruct_images(reconstructor, Path(run_dir), images, out, max_features)
+    except ReconstructionError as exc:  # it ran and made no model
+        recon = {"status": "no model", "problem": str(exc), "registered_images": 0, "points": 0}
+    ok = recon.get("status") == "ok" and (out / "points.ply").is_file()
+    points = read_points_ply(out / "points.ply") if ok else np.zeros((0, 3))
+    scores, hit = wall_scorer(truth, faces, tau_m, targets, lit_any, visible_any).score(points)
+    out.mkdir(parents=True, exist_ok=True)
+    np.save(out / "covered.npy", np.packbits(hit))
+    components = recon.get("components")
+    return {"images": len(images), "registered": int(recon.get("registered_images", 0)),
+            "components": None if components is None else int(components), "points": int(recon.get("points", 0)),
+            "status": recon.get("status"), **scores}
+
+
+# --- the experiment ---------------------------------------------------------------------------
+
+
+def trajectories(project: Project, planners: tuple[str, ...] = DEFAULT_PLANNERS, trials: int = 1, seed: int = 1,
+                 pixels: str | None = None, workdir: str | None = None, max_features: int = 4096,
+                 tau_m: float | None = None, progress: Progress = None, driver: str = "sim",
+                 reconstructor: str = "colmap", runner: RunnerOptions | None = None,
+                 figure: str | None = None) -> dict[str, Any]:
+    """Run the experiment (module docstring) on an opened site; returns the JSON of
+    `pvt experiment trajectories`. With a `workdir`, every finished render and model is
+    kept in `workdir/tasks` and a rerun resumes; `figure` writes the covered-wall PNG."""
+    from pvt_app.rover.execute import parse_pixels
+
+    started = time.perf_counter()
+    if trials < 1:
+        raise InputError(None, "--trials", f"expected at least 1, got {trials}")
+    size = parse_pixels(pixels)
+    check_planners(planners, project.host)
+    backends = Backends(project, driver, reconstructor)
+    backends.driver_plugin((RENDER_VIEW, TRUTH_MESH), "the trajectories experiment")
+    project.host.one(RECONSTRUCTORS, reconstructor, None, "--reconstructor")
+    runner = runner or RunnerOptions(quiet=progress is None)
+    if workdir is None:
+        with tempfile.TemporaryDirectory(prefix="pvt-trajectories-") as tmp:
+            return _experiment(backends, planners, trials, seed, size, Path(tmp), max_features, tau_m, progress,
+                               runner, figure, started)
+    return _experiment(backends, planners, trials, seed, size, Path(workdir), max_features, tau_m, progress, runner,
+                       figure, started)
+
+
+def _plan_all(backends: Backends, planners: tuple[str, ...], trials: int, seed: int, work: Path,
+              say: Callable[[str], None]) -> list[Planned]:
+    """Every planner's plan of every trial, written to `work/plans/<digest>.json`."""
+    from pvt_app.files.atomic import write_json_atomic
+    from pvt_app.optwind.plan import plan_to_dict
+    from pvt_app.optwind.provenance import plan_digest
+    from pvt_app.planning.run import run_planner
+
+    inst = backends.project.instance
+    out = []
+    for trial in range(trials):
+        for spec in planners:
+            result = run_planner(spec, inst, seed=seed + trial, time_limit_s=PLAN_TIME_LIMIT_S,
+                                 host=backends.project.host)
+            digest = plan_digest(result.plan, inst)
+            path = work / "plans" / f"{digest[:16]}.json"
+            write_json_atomic(path, plan_to_dict(result.plan, result.instance))
+            say(f"trial {trial}: {spec} plans {plan_images(result)} pictures, value {result.score.value_pct:.1f} %")
+            out.append(Planned(spec, planner_kind(spec), trial, result, path, digest))
+    return out
+
+
+def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed: int, size: tuple[int, int] | None,
+                work: Path, max_features: int, tau_m: float | None, progress: Progress, runner: RunnerOptions,
+                figure: str | None, started: float) -> dict[str, Any]:
+    import hashlib
+
+    say = progress or (lambda _m: None)
+    project = backends.project
+    world = project.world
+    site_path = str(Path(project.loaded.path).resolve())
+    site_hash = hashlib.sha256(Path(site_path).read_bytes()).hexdigest()
+    plans = _plan_all(backends, planners, trials, seed, work, say)
+    reference = {p.trial: p for p in plans if p.spec == planners[0]}
+    targets = target_faces(reference[0].result)
+    common = (backends.driver, seed, size)
+    sets: list[dict[str, Any]] = []  # one per row: kind, planner, trial, render task
+    for p in plans:
+        key = task_key("render-planned", site_hash, project.instance.hash, p.digest, *common)
+        task = Task(key, render_planned_task, (site_path, str(p.path), str(work / "runs" / key), *common),
+                    f"render {p.spec} trial {p.trial}")
+        sets.append({"kind": p.kind, "planner": p.spec, "trial": p.trial, "render": task})
+    for trial in range(trials):
+        ref = reference[trial]
+        views = random_views(world, plan_images(ref.result), np.random.default_rng([seed, trial]))
+        key = task_key("render-random", site_hash, project.instance.hash, views, *common)
+        task = Task(key, render_random_task, (site_path, str(ref.path), str(work / "runs" / key), *common, views),
+                    f"render random trial {trial}")
+        sets.append({"kind": "random", "planner": None, "trial": trial, "render": task, "views": views})
+    say(f"rendering {len({s['render'].key for s in sets})} image sets on the task runner")
+    store = ResultStore(work / "tasks")
+    renders = run_tasks([s["render"] for s in sets], store, runner, "renders")
+    from pvt_app.recon.runfile import load_run
+
+    truth = str(load_run(renders[0]["run"]).truth)  # of the reference trajectory of trial 0
+    tau = tau_m or _tau(world, reference[0].result, size)
+    lit_any = [bool(x) for x in np.asarray(world.lit, bool).any(axis=0).ravel()]
+    visible_any = [bool(x) for x in np.asarray(world.visible, bool).any(axis=0).ravel()]
+    scoring = (max_features, truth, world.faces, tau, targets, lit_any, visible_any)
+    recon_tasks = []
+    for s, rendered in zip(sets, renders, strict=True):
+        run_dir, images = Path(rendered["run"]), rendered["images"]
+        key = task_key("trajectory", backends.reconstructor, files_hash(run_dir, images), max_features, tau, targets,
+                       lit_any, visible_any)
+        recon_tasks.append(Task(key, reconstruct_set_task, (backends.reconstructor, str(run_dir), images,
+                                                            str(work / "models" / key), *scoring),
+                                f"{s['planner'] or 'random'} trial {s['trial']}"))
+    say(f"reconstructing {len({t.key for t in recon_tasks})} image sets on the task runner")
+    models = run_tasks(recon_tasks, store, runner, "reconstructions")
+    rows = [{"kind": s["kind"], "planner": s["planner"], "trial": s["trial"], **m, "run": r["run"],
+             "model": str(work / "models" / t.key)}
+            for s, r, t, m in zip(sets, renders, recon_tasks, models, strict=True)]
+    scorer = wall_scorer(truth, world.faces, tau, targets, lit_any, visible_any)
+    result = {
+        "site": project.name, "driver": backends.driver, "reconstructor": backends.reconstructor,
+        "planners": list(planners), "reference": planners[0], "trials": trials, "seed": seed, "tau_m": tau,
+        "pixels": list(size) if size else list(world.site.camera.pixels), "max_features": max_features,
+        "target_wall": {"faces": targets, "area_m2": scorer.target_area_m2,
+                        "lit_and_visible_faces": [f for f in targets if scorer.wanted[f]]},
+        "trajectories": rows, "medians": medians(rows), "seconds": time.perf_counter() - started,
+    }
+    if figure:
+        write_figure(result, scorer, world, Path(figure))
+    return result
+
+
+def _tau(world: Any, reference: PlanResult, size: tuple[int, int] | None) -> float:
+    ranges = [float(world.range[stop.position, view.face]) for stop in reference.score.stops for view in stop.views]
+    width = size[0] if size else int(world.site.camera.pixels[0])
+    return default_tau(world, ranges or [1.0], width)
+
+
+def medians(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per (kind, planner), in row order: the median over trials of each `MEDIAN_FIELDS`
+    (components null when any trial's is)."""
+    groups: dict[tuple[str, str | None], list[dict[str, Any]]] = {}
+    for row in rows:
+        groups.setdefault((row["kind"], row["planner"]), []).append(row)
+    out = []
+    for (kind, planner), group in groups.items():
+        stats: dict[str, Any] = {"kind": kind, "planner": planner, "trials": len(group)}
+        for name in MEDIAN_FIELDS:
+            values = [r[name] for r in group]
+            stats[name] = None if any(v is None for v in values) else float(np.median(values))
+        out.append(stats)
+    return out
+
+
+def write_figure(result: dict[str, Any], scorer: WallScorer, world: Any, path: Path) -> None:
+    """The covered wall of trial 0 of each trajectory (one panel row each)."""
+    from pvt_app.files.atomic import write_bytes_atomic
+    from pvt_app.report.figures import covered_wall_png
+
+    samples = scorer.samples
+    n = len(samples.points)
+    wall = samples.face >= 0  # the samples on a coarse face: the wall, not the plain around it
+    panels = []
+    for row in result["trajectories"]:
+        if row["trial"] == 0:
+            hit = np.unpackbits(np.load(Path(row["model"]) / "covered.npy"), count=n).astype(bool)
+            panels.append((f"{row['planner'] or 'random'} ({row['kind']}): {row['registered']}/{row['images']} "
+                           f"registered, {row['wall_coverage']:.0%} of the target wall", hit[wall]))
+    centre = np.asarray(world.faces.center, float)[:, :2].mean(axis=0)
+    write_bytes_atomic(path, covered_wall_png(samples.points[wall], scorer.target[wall], panels, centre))
+
+
+def trajectories_text(result: dict[str, Any]) -> str:
+    """A table like thesis §7.1's: one line per reconstructed image set, then the medians."""
+    tw = result["target_wall"]
+    lines = [f"site {result['site']}  trials {result['trials']}  seed {result['seed']}  τ {result['tau_m']:.4g} m  "
+             f"reference {result['reference']}",
+             f"target wall: faces {', '.join(map(str, tw['faces']))}, {tw['area_m2']:.1f} m² lit and visible", "",
+             f"{'trajectory':<26} {'trial':>5} {'pictures':>8} {'registered':>10} {'components':>10} "
+             f"{'covered m²':>10} {'coverage':>8} {'F':>5}"]
+
+    def line(name: str, trial: str, r: dict[str, Any]) -> str:
+        comp = "n/a" if r["components"] is None else f"{r['components']:g}"
+        return (f"{name:<26} {trial:>5} {r['images']:>8g} {r['registered']:>10g} {comp:>10} "
+                f"{r['covered_area_m2']:>10.1f} {r['wall_coverage']:>8.2f} {r['f_score']:>5.2f}")
+
+    for r in result["trajectories"]:
+        lines.append(line(f"{r['planner'] or 'random'} ({r['kind']})", str(r["trial"]), r))
+    lines.append("")
+    for m in result["medians"]:
+        lines.append(line(f"{m['planner'] or 'random'} ({m['kind']})", "med.", m))
+    lines.append(f"{result['seconds']:.0f} s")
+    return "\n".join(lines)
