@@ -92,10 +92,12 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 
 
 def cmd_trajectories(args: argparse.Namespace) -> int:
-    from pvt_app.recon.trajectories import trajectories, trajectories_text
+    from pvt_app.plugins import default_host
+    from pvt_app.recon.trajectories import check_arguments, trajectories, trajectories_text
     from pvt_app.tasks.runner import RunnerOptions
 
     planners = tuple(p.strip() for p in args.planners.split(",") if p.strip())
+    check_arguments(planners, args.trials, args.pixels, default_host())  # before the site is opened
     result = trajectories(open_project(args.site), planners=planners, trials=args.trials, seed=args.seed,
                           pixels=args.pixels, workdir=args.workdir, max_features=args.max_features, tau_m=args.tau,
                           progress=None if args.json else lambda m: print(m, file=sys.stderr), driver=args.driver,

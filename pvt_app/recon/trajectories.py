@@ -83,14 +83,21 @@ def planner_kind(spec: str) -> str:
     return "greedy" if spec.split(":", 1)[0].strip() in GREEDY_PLANNERS else "planned"
 
 
-def check_planners(specs: tuple[str, ...], host: Any) -> None:
-    """Every spec names a planner of `host` with options it declares, refused up front."""
+def check_arguments(specs: tuple[str, ...], trials: int, pixels: str | None, host: Any) -> tuple[int, int] | None:
+    """Refuse, in one line, what no run could use (before any site is opened): no trial,
+    a bad picture size, a planner spec that `host` has no planner or option for. Returns
+    the picture size."""
     from pvt_app.planning.run import parse_spec
+    from pvt_app.rover.execute import parse_pixels
 
+    if trials < 1:
+        raise InputError(None, "--trials", f"expected at least 1, got {trials}")
+    size = parse_pixels(pixels)
     if not specs:
         raise InputError(None, "--planners", "expected at least one planner spec such as tointrep,greedy")
     for spec in specs:
         parse_spec(spec, host)
+    return size
 
 
 def random_views(world: Any, count: int, rng: np.random.Generator) -> list[tuple[int, int, int]]:
@@ -206,6 +213,7 @@ def reconstruct_set_task(reconstructor: str, run_dir: str, images: list[str], mo
                          visible_any: list[bool]) -> dict[str, Any]:
     """One image set reconstructed together and scored; the covered-sample mask is kept
     beside the model (covered.npy) for the figure."""
+    from pvt_app.errors import PluginFault
     from pvt_app.recon.plyio import read_points_ply
     from pvt_app.recon.reconstruct import ReconstructionError
 
@@ -214,15 +222,19 @@ def reconstruct_set_task(reconstructor: str, run_dir: str, images: list[str], mo
         recon = reconstruct_images(reconstructor, Path(run_dir), images, out, max_features)
     except ReconstructionError as exc:  # it ran and made no model
         recon = {"status": "no model", "problem": str(exc), "registered_images": 0, "points": 0}
+    except PluginFault as exc:  # one image set that crashes the reconstructor is a row that says so
+        recon = {"status": "plugin fault", "problem": exc.message, "registered_images": 0, "points": 0}
     ok = recon.get("status") == "ok" and (out / "points.ply").is_file()
     points = read_points_ply(out / "points.ply") if ok else np.zeros((0, 3))
-    scores, hit = wall_scorer(truth, faces, tau_m, targets, lit_any, visible_any).score(points)
+    scorer = wall_scorer(truth, faces, tau_m, targets, lit_any, visible_any)
+    scores, hit = scorer.score(points)
     out.mkdir(parents=True, exist_ok=True)
     np.save(out / "covered.npy", np.packbits(hit))
     components = recon.get("components")
     return {"images": len(images), "registered": int(recon.get("registered_images", 0)),
             "components": None if components is None else int(components), "points": int(recon.get("points", 0)),
-            "status": recon.get("status"), **scores}
+            "status": recon.get("status"), "problem": recon.get("problem"), "target_area_m2": scorer.target_area_m2,
+            **scores}
 
 
 # --- the experiment ---------------------------------------------------------------------------
@@ -236,13 +248,8 @@ def trajectories(project: Project, planners: tuple[str, ...] = DEFAULT_PLANNERS,
     """Run the experiment (module docstring) on an opened site; returns the JSON of
     `pvt experiment trajectories`. With a `workdir`, every finished render and model is
     kept in `workdir/tasks` and a rerun resumes; `figure` writes the covered-wall PNG."""
-    from pvt_app.rover.execute import parse_pixels
-
     started = time.perf_counter()
-    if trials < 1:
-        raise InputError(None, "--trials", f"expected at least 1, got {trials}")
-    size = parse_pixels(pixels)
-    check_planners(planners, project.host)
+    size = check_arguments(planners, trials, pixels, project.host)
     backends = Backends(project, driver, reconstructor)
     backends.driver_plugin((RENDER_VIEW, TRUTH_MESH), "the trajectories experiment")
     project.host.one(RECONSTRUCTORS, reconstructor, None, "--reconstructor")
@@ -397,6 +404,9 @@ def trajectories_text(result: dict[str, Any]) -> str:
 
     for r in result["trajectories"]:
         lines.append(line(f"{r['planner'] or 'random'} ({r['kind']})", str(r["trial"]), r))
+    for r in result["trajectories"]:
+        if r["status"] != "ok":
+            lines.append(f"  {r['planner'] or 'random'} trial {r['trial']}: {r['status']}: {r['problem']}")
     lines.append("")
     for m in result["medians"]:
         lines.append(line(f"{m['planner'] or 'random'} ({m['kind']})", "med.", m))

@@ -1,0 +1,111 @@
+"""The §7.1 trajectories experiment (`pvt experiment trajectories`): random draws, rows,
+medians, bad input, and one end-to-end run on a toy pit through the real renderer and
+reconstructor (with its resume)."""
+
+from __future__ import annotations
+
+import json
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from pvt_app.cli import main
+from pvt_app.recon.trajectories import medians, planner_kind, random_views
+
+#: A toy pit: six wall faces, three of them lit (the sun stays in the south), 18 rim
+#: positions 20° apart, two divisions, small pictures.
+TOY_PIT = """\
+name: toy-trajectories
+description: toy pit of the trajectories experiment's test
+body: moon
+location: {lat_deg: 45.0, lon_deg: 0.0}
+mission: {start_after_sunrise: 150h, duration: 30h, divisions: 2}
+sun: {model: analytic}
+coarse_model: {type: cylinder, radius_m: 15, depth_m: 6}
+faces: {angular: 6, vertical: 1}
+positions: {mode: ring, count: 18, distance_from_edge_m: 4.0}
+rover: {speed_mps: 0.05, division_distance_m: 200, total_distance_m: 400, min_approach_m: 3, start: 0,
+        service_time: 60s}
+camera: {fov_deg: [60, 45], pixels: [PIXELS], height_m: 1.5}
+thresholds: section-3.3
+scores: {step: 0.5, cap: 1.0}
+failure: {lambda_t_per_h: 0.001, lambda_d_per_m: 0.0002}
+"""
+
+
+def _world(seed: int = 0) -> SimpleNamespace:
+    rng = np.random.default_rng(seed)
+    return SimpleNamespace(lit=rng.random((4, 7)) < 0.4, visible=rng.random((9, 7)) < 0.5)  # [D, F], [P, F]
+
+
+def test_random_views_are_only_lit_and_visible_nodes_and_reach_all_of_them():
+    world = _world()
+    views = random_views(world, 2000, np.random.default_rng(3))
+    assert len(views) == 2000
+    for face, division, position in views:
+        assert world.lit[division, face] and world.visible[position, face], (face, division, position)
+    allowed = {(f, t, p) for t in range(4) for p in range(9) for f in range(7)
+               if world.lit[t, f] and world.visible[p, f]}
+    assert set(views) == allowed  # uniform over every allowed triple: 2000 draws reach them all
+
+
+def test_random_views_are_seeded_distinct_and_of_the_asked_size():
+    world = _world(1)
+    first = random_views(world, 12, np.random.default_rng([1, 0]))
+    assert first == random_views(world, 12, np.random.default_rng([1, 0]))
+    assert first != random_views(world, 12, np.random.default_rng([1, 1]))
+    assert len(first) == 12 and len(set(first)) == 12  # distinct while there are enough triples
+
+
+def test_greedy_specs_are_kind_greedy_whatever_their_options():
+    assert planner_kind("greedy") == planner_kind("greedy:foo=1") == "greedy"
+    assert planner_kind("tointrep") == planner_kind("ils:objective=model") == "planned"
+
+
+def test_medians_are_per_kind_and_planner_and_components_stay_null_when_unknown():
+    rows = [{"kind": "random", "planner": None, "trial": t, "images": 6, "registered": r, "components": None,
+             "covered_area_m2": a, "wall_coverage": a / 10, "f_score": 0.1} for t, (r, a) in enumerate([(1, 1.0),
+                                                                                                          (5, 3.0),
+                                                                                                          (2, 2.0)])]
+    rows.append({"kind": "planned", "planner": "tointrep", "trial": 0, "images": 6, "registered": 6,
+                 "components": 1, "covered_area_m2": 9.0, "wall_coverage": 0.9, "f_score": 0.8})
+    random, planned = medians(rows)
+    assert (random["kind"], random["planner"], random["trials"]) == ("random", None, 3)
+    assert random["registered"] == 2 and random["covered_area_m2"] == 2.0 and random["components"] is None
+    assert planned["components"] == 1 and planned["wall_coverage"] == 0.9
+
+
+@pytest.mark.parametrize(("argv", "says"), [
+    (["--planners", "tointrep,nosuch"], "planner 'nosuch': unknown planner"),
+    (["--planners", "ils:nosuch=1"], "unknown option 'nosuch' for ils"),
+    (["--trials", "0"], "--trials: expected at least 1, got 0"),
+    (["--pixels", "64by48"], "--pixels: expected WIDTHxHEIGHT"),
+])
+def test_bad_input_is_one_line_and_exit_2(argv, says, capsys, tmp_path):
+    assert main(["experiment", "trajectories", "simple-pit", "--workdir", str(tmp_path), *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert says in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "tasks").exists()  # refused before any work
+
+
+@pytest.fixture(scope="module")
+def toy_run(tmp_path_factory):
+    """One end-to-end run on the toy pit, then the same command again in the same folder."""
+    from pvt_app.tasks.runner import RunnerOptions
+
+    root = tmp_path_factory.mktemp("trajectories")
+    site = root / "toy.yaml"
+    site.write_text(TOY_PIT.replace("PIXELS", "320, 240"))
+    work = root / "work"
+    argv = ["experiment", "trajectories", str(site), "--planners", "tointrep", "--trials", "1", "--seed", "SEED",
+            "--workers", "2", "--workdir", str(work), "--json", "-o", str(root / "first.json"),
+            "--figure", str(root / "wall.png")]
+    assert main(argv) == 0
+    first = json.loads((root / "first.json").read_text())
+    written = (work / "tasks" / "written.jsonl").read_text().splitlines()
+    argv[argv.index(str(root / "first.json"))] = str(root / "again.json")
+    assert main(argv) == 0
+    again = json.loads((root / "again.json").read_text())
+    del RunnerOptions
+    return SimpleNamespace(root=root, work=work, first=first, again=again, written=written)
