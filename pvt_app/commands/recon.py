@@ -156,20 +156,11 @@ def add_commands(commands: CommandRegister) -> None:
                       group="experiment")
     sp.add_argument("site", help="site file or built-in name")
     sp.add_argument("--trials", type=int, default=10, help="random pairs per face (default 10)")
-    sp.add_argument("--seed", type=int, default=1)
     sp.add_argument("--planner", default="tointrep")
-    sp.add_argument("--pixels", help="WIDTHxHEIGHT (default the site camera's)")
-    sp.add_argument("--max-features", type=int, default=4096)
-    sp.add_argument("--tau", type=float, help="3D resolution τ (m); a face is reconstructed when half its truth "
-                    "surface is within 2τ of a model point (default: see docs/experiments.md)")
-    sp.add_argument("--workdir", help="keep runs and models here (default a temporary folder); finished "
-                    "reconstructions are kept in WORKDIR/tasks and a rerun resumes from them")
-    _backend_arguments(sp)
-    sp.add_argument("--json", action="store_true")
-    sp.add_argument("-o", "--output", help="also write the JSON here")
-    from pvt_app.tasks.runner import add_runner_arguments
-
-    add_runner_arguments(sp)
+    _experiment_arguments(sp, "3D resolution τ (m); a face is reconstructed when half its truth surface is within "
+                          "2τ of a model point (default: see docs/experiments.md)",
+                          "keep runs and models here (default a temporary folder); finished reconstructions are "
+                          "kept in WORKDIR/tasks and a rerun resumes from them")
 
     _trajectories_command(commands)
 
@@ -187,7 +178,6 @@ def add_commands(commands: CommandRegister) -> None:
 
 def _trajectories_command(commands: CommandRegister) -> None:
     from pvt_app.recon.trajectories import DEFAULT_PLANNERS
-    from pvt_app.tasks.runner import add_runner_arguments
 
     sp = commands.add("trajectories", cmd_trajectories, "thesis §7.1: whole planned, greedy and random image sets "
                       "reconstructed and scored on one truth", group="experiment")
@@ -196,14 +186,23 @@ def _trajectories_command(commands: CommandRegister) -> None:
                     help="comma list of planner specs such as ils:iterations=200; the first is the reference "
                          f"(default {','.join(DEFAULT_PLANNERS)})")
     sp.add_argument("--trials", type=int, default=1, help="random image sets, and plans of seed + trial (default 1)")
+    sp.add_argument("--figure", metavar="PATH.png", help="write the covered wall of trial 0 of each trajectory")
+    _experiment_arguments(sp, "3D resolution τ (m): a sample is covered within 2τ of the model (default: the "
+                          "site's camera.target_resolution_m, else eq. 4.1)",
+                          "keep plans, runs and models here (default a temporary folder); finished renders and "
+                          "reconstructions are kept in WORKDIR/tasks and a rerun resumes from them")
+
+
+def _experiment_arguments(sp: argparse.ArgumentParser, tau_help: str, workdir_help: str) -> None:
+    """What both experiments take: seed, picture size, features, τ, work folder, the
+    backends, the output and the task runner."""
+    from pvt_app.tasks.runner import add_runner_arguments
+
     sp.add_argument("--seed", type=int, default=1)
     sp.add_argument("--pixels", help="WIDTHxHEIGHT (default the site camera's)")
     sp.add_argument("--max-features", type=int, default=4096)
-    sp.add_argument("--tau", type=float, help="3D resolution τ (m): a sample is covered within 2τ of the model "
-                    "(default: the site's camera.target_resolution_m, else eq. 4.1)")
-    sp.add_argument("--workdir", help="keep plans, runs and models here (default a temporary folder); finished "
-                    "renders and reconstructions are kept in WORKDIR/tasks and a rerun resumes from them")
-    sp.add_argument("--figure", metavar="PATH.png", help="write the covered wall of trial 0 of each trajectory")
+    sp.add_argument("--tau", type=float, help=tau_help)
+    sp.add_argument("--workdir", help=workdir_help)
     _backend_arguments(sp)
     sp.add_argument("--json", action="store_true")
     sp.add_argument("-o", "--output", help="also write the JSON here")

@@ -168,7 +168,7 @@ class WallScorer:
 
         self.faces, self.tau, self.band = faces, tau_m, default_band_m(faces)
         self.mesh: Any = read_truth_mesh(truth_path)
-        self.samples = WallSamples.from_mesh(self.mesh, faces, tau_m, self.band)
+        self.samples = WallSamples.from_mesh(around_faces(self.mesh, faces), faces, tau_m, self.band)
         wanted = np.zeros(len(lit_any), bool)
         wanted[targets] = True
         self.wanted = wanted & np.asarray(lit_any, bool) & np.asarray(visible_any, bool)  # [F]
@@ -194,6 +194,22 @@ class WallScorer:
         precision = float(np.mean(distances_to_mesh(self.mesh, near) <= 2 * self.tau)) if len(near) else 0.0
         return {"covered_area_m2": float(area[hit].sum()), "wall_coverage": coverage, "precision": precision,
                 "points_near_wall": int(len(near)), "f_score": f_score(precision, coverage)}, hit
+
+
+#: The truth scored: within the coarse faces' bounding box grown by this share of its largest side.
+AROUND_FACES = 0.5
+
+
+def around_faces(mesh: Any, faces: Any) -> Any:
+    """The truth triangles whose centroid lies in the faces' bounding box grown on every
+    side by `AROUND_FACES` of its largest side: the pit with its rim and floor, not the
+    plain the simulator builds around it (which would take most of the samples)."""
+    corners = np.asarray(faces.corners, float).reshape(-1, 3)
+    lo, hi = corners.min(axis=0), corners.max(axis=0)
+    grow = AROUND_FACES * float((hi - lo).max())
+    centroids = np.asarray(mesh.triangles_center)
+    inside = np.all((centroids >= lo - grow) & (centroids <= hi + grow), axis=1)
+    return mesh.submesh([np.flatnonzero(inside)], append=True)
 
 
 _WALLS: dict[tuple[Any, ...], WallScorer] = {}
