@@ -433,8 +433,28 @@ def faces_at(inst: Instance, n: int) -> list[int]:
     return list(range(inst.n_faces))
 
 
-def best_bound(inst: Instance, time_limit_s: float = DEFAULT_TIME_LIMIT_S) -> Bound:
-    """The tightest of the providers within the time limit."""
-    free = routing_free(inst)
-    relaxed = path_relaxation(inst, time_limit_s)
-    return relaxed if relaxed.J < free.J else free
+def walk_bound(inst: Instance, time_limit_s: float = DEFAULT_TIME_LIMIT_S, lower_J: float = 0.0) -> Bound | None:
+    """The walk search's bound (pvt_app/optwind/walks.py, where the argument is), or None
+    where it does not apply or did not finish in time. `lower_J`: a feasible plan's J."""
+    from pvt_app.optwind.walks import applies, walk_search
+
+    if not applies(inst):
+        return None
+    found = walk_search(inst, _closure(inst.dist), time_limit_s, lower_J)
+    return Bound(found.J, "walk search", found.seconds) if found.complete else None
+
+
+def best_bound(inst: Instance, time_limit_s: float = DEFAULT_TIME_LIMIT_S, lower_J: float = 0.0) -> Bound:
+    """The tightest of the providers within the time limit: the routing-free bound, the
+    path relaxation, then the walk search in what is left (where it applies). `lower_J`
+    (a feasible plan's J, optional) only speeds the walk search up."""
+    clock = time.perf_counter()
+    best = routing_free(inst)
+    if lower_J >= best.J - 1e-9:
+        return best
+    relaxed = path_relaxation(inst, time_limit_s / 2)
+    best = relaxed if relaxed.J < best.J else best
+    if lower_J >= best.J - 1e-9:
+        return best
+    walked = walk_bound(inst, time_limit_s - (time.perf_counter() - clock), lower_J)
+    return walked if walked is not None and walked.J < best.J else best

@@ -14,7 +14,7 @@ import random
 import numpy as np
 import pytest
 
-from pvt_app.optwind.bounds import best_bound, gap_pct, path_relaxation, routing_free
+from pvt_app.optwind.bounds import best_bound, gap_pct, path_relaxation, routing_free, walk_bound
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import check_view, score_plan
@@ -22,17 +22,22 @@ from pvt_app.planning.run import run_planner
 from pvt_app.testing import grid_instance, optw_instance
 
 
-def brute_force_optimum(inst: Instance, max_stops: int) -> float:
+def brute_force_optimum(inst: Instance, max_stops: int, every_valid_view: bool = False) -> float:
     """The best feasible J over all plans of at most `max_stops` stops.
 
     A stop images a subset of the faces valid at its node (an invalid view earns nothing
     and only costs time); the order of faces within a stop does not change J or the
     schedule, so subsets stand for all orders. Infeasible prefixes are cut: with a free
-    end, a broken rule stays broken whatever follows.
+    end, a broken rule stays broken whatever follows. `every_valid_view` (only where images
+    take no time): each stop takes all its node's valid views, as no subset earns more.
     """
     options = []
     for n in range(len(inst.nodes)):
         valid = [p for p in range(inst.n_faces) if not check_view(inst, n, p).reason]
+        if every_valid_view:
+            assert all(node.service_s == 0 for node in inst.nodes)
+            options += [Stop(n, tuple(valid))] if valid else []
+            continue
         for k in range(len(valid) + 1):
             options += [Stop(n, faces) for faces in itertools.combinations(valid, k)]
     best = 0.0
@@ -88,6 +93,8 @@ def test_bounds_hold_and_the_path_relaxation_is_the_optimum_on_small_grids(seed,
     assert optima[seed] - 1e-9 <= free.J
     assert path.proven
     assert pytest.approx(optima[seed]) == path.J
+    walked = walk_bound(inst, time_limit_s=30.0)
+    assert walked is not None and optima[seed] - 1e-9 <= walked.J
 
 
 def test_some_small_grids_need_the_route_to_be_bounded(optima):
@@ -160,3 +167,62 @@ def test_images_at_a_named_end_taken_on_the_way_count_in_the_path_relaxation():
     optimum = brute_force_optimum(inst, max_stops=2)
     assert optimum == 7.0
     assert pytest.approx(7.0) == path_relaxation(inst, 5.0).J
+
+
+def tight_grid(seed: int) -> Instance:
+    """pit-24-tight in small: a division distance budget makes a leg take a good part of a
+    division (v_eff = 15 m per division), faces lit in one or two divisions only, a total
+    distance budget, images that take no time (so every stop takes all its valid views)."""
+    rng = random.Random(1000 + seed)
+    xs = sorted([0.0, rng.uniform(5.0, 25.0), rng.uniform(-25.0, -5.0)])
+    dist = np.abs(np.subtract.outer(xs, xs))
+    view = [[(rng.uniform(-40, 40), rng.uniform(-40, 40)) if rng.random() < 0.7 else None
+             for _ in range(3)] for _ in range(3)]
+    lit = [rng.sample(range(3), rng.choice([1, 2])) for _ in range(3)]  # per face: its divisions
+    sun = [[(0.0, 20.0) if t in lit[p] else None for p in range(3)] for t in range(3)]
+    return grid_instance(view, sun, dist, division_s=1000.0, speed_mps=1.0, division_distance_m=15.0,
+                         total_distance_m=rng.uniform(15.0, 45.0), start=rng.randrange(3))
+
+
+TIGHT_SEEDS = range(16)
+
+
+@pytest.fixture(scope="module")
+def tight_optima():
+    return {seed: brute_force_optimum(tight_grid(seed), max_stops=5, every_valid_view=True) for seed in TIGHT_SEEDS}
+
+
+@pytest.mark.parametrize("seed", TIGHT_SEEDS)
+def test_the_walk_bound_is_the_optimum_where_the_timing_limits_the_value(seed, tight_optima):
+    # images take no time and no relative illumination limit applies: the walk search's
+    # relaxation is the problem itself, so its bound must be the optimum, not only above it
+    inst = tight_grid(seed)
+    walked = walk_bound(inst, time_limit_s=30.0)
+    assert walked is not None and walked.source == "walk search"
+    assert pytest.approx(tight_optima[seed]) == walked.J
+    assert tight_optima[seed] - 1e-9 <= path_relaxation(inst, 5.0).J
+    assert tight_optima[seed] - 1e-9 <= best_bound(inst, 10.0).J
+
+
+def test_some_tight_grids_need_the_time_to_be_bounded(tight_optima):
+    # the path relaxation lets a view at a position passed early count in a later division
+    loose = [seed for seed in TIGHT_SEEDS
+             if tight_optima[seed] + 1e-9 < path_relaxation(tight_grid(seed), 5.0).J]
+    assert loose, "no tight grid where only the walk bound is tight: the family tests nothing new"
+
+
+def test_a_view_reached_as_its_window_closes_counts_in_the_walk_bound():
+    # a 15 m leg takes exactly one division at v_eff: the rover reaches position 1 at the
+    # close of division 0, the only one lit there (windows are closed, docs/optwind.md)
+    view = [[None], [(0.0, 10.0)]]
+    sun = [[(0.0, 20.0)], [None]]
+    inst = grid_instance(view, sun, [[0.0, 15.0], [15.0, 0.0]], division_s=1000.0,
+                         division_distance_m=15.0, total_distance_m=15.0)
+    assert score_plan(inst, Plan((Stop(inst.node_index(0, 1), (0,)),))).J == 0.5
+    walked = walk_bound(inst, 5.0)
+    assert walked is not None and walked.J == 0.5
+
+
+def test_the_walk_bound_proves_nothing_where_it_does_not_apply_or_runs_out_of_time():
+    assert walk_bound(revisit_instance(), 5.0) is None  # explicit nodes
+    assert walk_bound(tight_grid(0), 0.0) is None  # no time: not finished, no claim

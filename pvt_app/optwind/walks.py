@@ -1,0 +1,190 @@
+"""The walk bound: an exhaustive search over where the rover is, and when (grid instances).
+
+The path relaxation (bounds.py) knows *where* the rover goes but lets it take a view at a
+position it passed early in any later division, as if coming back cost nothing. This bound
+follows the rover in time instead. It searches every walk of a relaxed problem R:
+
+- the rover makes *stays*: at position l from its arrival `a` to a departure `dep ≥ a` it
+  chooses (it may wait anywhere, not only for a window), then drives the shortest-path
+  distance to the next position at `v_eff`; the total driven is within the budget;
+- images take no time, and a stay takes every valid view of every division whose window
+  [t·Δ, (t+1)·Δ] meets [a, dep] (images must start by the time budget, free end);
+- face p earns `first_p` for one valid view and `pair_p` more for two that make a stereo
+  pair by their *view* directions (the relative illumination limit is ignored: more pairs).
+
+Why R's best value is a bound on every plan DESIGN §6 allows (revisits, any order, idle
+stops). Take a feasible plan; group its consecutive stops at one position into a stay, from
+the first image's start to the last one's. In R let the rover leave each stay when the
+plan's last image there starts. By induction R's arrival at each stay is no later than the
+plan's (no service time, the same or shorter legs: the closure of a metric table is the
+table), so R's stay still holds every image start of the plan's, and each lies in its
+node's window: R takes every view the plan takes. The plan's J is at most `first_p` per
+face it sees validly plus `pair_p` per face with two taken valid views that pair
+(bounds.py, point 1), which is R's value of the same views. The distance is the plan's.
+
+Why the search may skip what it skips (each cut keeps a walk at least as good):
+1. Departures only at the arrival or at a division's opening `k·Δ`: between two openings
+   the set of windows a stay meets does not grow, so leaving at the last opening before
+   (or at the arrival) takes the same views and arrives everywhere no later.
+2. A departure that takes no view the earlier departure choice did not: later, nothing more.
+3. A stay (not the start) that adds no view: going straight from the stay before to the
+   next is no longer (triangle inequality) and no later, and that walk is searched too.
+4. A state (position, arrival, distance) already reached with a superset of the views:
+   whatever follows this one follows that one.
+5. A state whose optimistic value — its views, plus everything at every position within
+   the remaining distance from its earliest possible arrival on — cannot beat the best
+   walk found, or the lower bound the caller proved with a plan.
+
+If the search finishes, the best value found (or the caller's lower bound, if none beats
+it) bounds every plan. If it runs out of time it proves nothing and says so.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from pvt_app.optwind.instance import Instance
+from pvt_app.optwind.value import ViewRating, absolute_ratings
+
+EPS = 1e-9  # in divisions: window ends are closed, so a touch counts (the relaxing way)
+
+
+@dataclass(frozen=True)
+class WalkResult:
+    """The search's best value over R; `complete` False when it stopped on the clock."""
+
+    J: float
+    complete: bool
+    states: int
+    seconds: float
+
+
+def applies(inst: Instance) -> bool:
+    """Grid instances with a free end (the search does not plan a way back)."""
+    return not inst.explicit and inst.spec.positions.end is None and inst.n_divisions > 0
+
+
+class _Views:
+    """Valid views as bits: bit `p·L + l` is "face p seen validly from position l"."""
+
+    def __init__(self, inst: Instance) -> None:
+        from pvt_app.optwind.bounds import _pairs
+
+        ab = absolute_ratings(inst)
+        L, T, P = inst.n_positions, inst.n_divisions, inst.n_faces
+        self.L, self.T, self.P = L, T, P
+        self.at = [[sum(1 << (p * L + l) for p in range(P) if ab.view_ok[l, p] and ab.sun_ok[t, p])
+                    for t in range(T)] for l in range(L)]
+        cap = np.asarray(inst.cap, dtype=float)
+        self.first = [float(x) for x in np.minimum(cap, np.asarray(inst.step, dtype=float))]
+        self.pair = [float(c) - f for c, f in zip(cap, self.first)]
+        self.mates: list[list[int]] = []  # per face, per position: positions whose view pairs
+        for p in range(P):
+            ratings = [ViewRating(inst.view_u[l, p], None, inst.view_xy[l, p], None) if ab.view_ok[l, p]
+                       else None for l in range(L)]
+            self.mates.append([
+                sum(1 << b for b, rb in enumerate(ratings) if ra is not None and rb is not None
+                    and _pairs(inst, ra, rb)) for ra in ratings
+            ])
+        self._values: dict[int, float] = {}
+
+    def during(self, l: int, lo: float, hi: float) -> int:
+        """The views at position l over [lo, hi] (in divisions)."""
+        bits = 0
+        for t in range(max(0, math.ceil(lo - 1 - EPS)), min(self.T - 1, math.floor(hi + EPS)) + 1):
+            bits |= self.at[l][t]
+        return bits
+
+    def value(self, seen: int) -> float:
+        known = self._values.get(seen)
+        if known is not None:
+            return known
+        full, total = (1 << self.L) - 1, 0.0
+        for p in range(self.P):
+            block = (seen >> (p * self.L)) & full
+            if not block:
+                continue
+            total += self.first[p]
+            if self.pair[p] > 0 and any(self.mates[p][l] & block for l in _bits(block)):
+                total += self.pair[p]
+        self._values[seen] = total
+        return total
+
+
+def _bits(x: int) -> list[int]:
+    out = []
+    while x:
+        low = x & -x
+        out.append(low.bit_length() - 1)
+        x ^= low
+    return out
+
+
+class _Search:
+    def __init__(self, inst: Instance, d: np.ndarray, lower_J: float, deadline: float) -> None:
+        self.views = _Views(inst)
+        self.d = d
+        length = inst.spec.divisions.length_s  # type: ignore[union-attr]
+        self.unit = inst.v_eff * length  # metres per division of driving
+        budget = inst.rover.time_budget_s
+        self.horizon = float(inst.n_divisions) if budget is None else min(inst.n_divisions, budget / length)
+        self.budget = math.inf if inst.rover.total_distance_m is None else inst.rover.total_distance_m
+        self.best = lower_J
+        self.deadline = deadline
+        self.states = 0
+        self.memo: dict[tuple[int, float, float], list[int]] = {}
+        self.out_of_time = False
+
+    def run(self, start: int) -> None:
+        self._visit(start, 0.0, 0.0, 0, first=True)
+
+    def _dominated(self, l: int, a: float, driven: float, seen: int) -> bool:
+        known = self.memo.setdefault((l, a, driven), [])
+        if any(seen | other == other for other in known):
+            return True  # cut 4
+        known.append(seen)
+        return False
+
+    def _reach(self, l: int, a: float, driven: float) -> list[tuple[int, float]]:
+        left = self.budget - driven
+        return [(m, float(self.d[l, m])) for m in range(self.views.L)
+                if m != l and self.d[l, m] <= left + 1e-9 and a + self.d[l, m] / self.unit <= self.horizon + EPS]
+
+    def _visit(self, l: int, a: float, driven: float, seen: int, first: bool = False) -> None:
+        self.states += 1
+        if self.states % 4096 == 1 and time.perf_counter() > self.deadline:
+            self.out_of_time = True
+        if self.out_of_time or self._dominated(l, a, driven, seen):
+            return
+        views, h = self.views, self.horizon
+        here = seen | views.during(l, a, h)
+        self.best = max(self.best, views.value(here))
+        reach = self._reach(l, a, driven)
+        hope = here
+        for m, leg in reach:
+            hope |= views.during(m, a + leg / self.unit, h)
+        if views.value(hope) <= self.best + 1e-9:
+            return  # cut 5
+        previous = None if first else seen
+        for dep in [a] + [float(k) for k in range(math.ceil(a - EPS), math.ceil(h - EPS)) if k > a + EPS]:
+            taken = seen | views.during(l, a, dep)
+            if taken == previous:
+                continue  # cuts 2 and 3
+            previous = taken
+            for m, leg in reach:
+                arrival = dep + leg / self.unit
+                if arrival <= h + EPS:
+                    self._visit(m, arrival, driven + leg, taken)
+
+
+def walk_search(inst: Instance, d: np.ndarray, time_limit_s: float, lower_J: float = 0.0) -> WalkResult:
+    """R's best value (module docstring) within `time_limit_s`; `lower_J` is the value of a
+    plan the caller has (it only prunes: the answer is never below it)."""
+    clock = time.perf_counter()
+    search = _Search(inst, d, lower_J, clock + time_limit_s)
+    search.run(inst.spec.positions.start)
+    return WalkResult(search.best, not search.out_of_time, search.states, time.perf_counter() - clock)
