@@ -20,7 +20,7 @@ from ortools.sat.python import cp_model
 
 from pvt_app.errors import InputError, PlanError
 from pvt_app.hookspecs import Register, hookimpl
-from pvt_app.optwind.bounds import gap_pct, path_relaxation, routing_free, visit_once_suffices
+from pvt_app.optwind.bounds import Bound, best_bound, gap_pct, routing_free, visit_once_suffices
 from pvt_app.optwind.contract import Option, PlannerPlugin, PlanRequest
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop
@@ -38,7 +38,8 @@ MIN_SOLVE_S = 0.5  # even past the limit, time to read the warm start back as a 
 # (1,200 nodes) it took minutes against a 30 s limit. A few hundred nodes is what it is for.
 DEFAULT_MAX_NODES = 600
 LARGE_PLANNER = "ils"  # its plan above max_nodes
-REVISIT_BOUND_S = 5.0  # the path relaxation's time when the model's own bound does not hold
+REVISIT_BOUND_S = 5.0  # bounds.best_bound's time when the model's own bound does not hold
+BOUND_SHARE = 0.25  # of the time limit, at most, for that bound when it is sought first
 
 
 class ExactPlanner:
@@ -68,10 +69,17 @@ class ExactPlanner:
         copies = None
         if not request.locked and not visit_once_suffices(instance):
             copies = with_copies(instance, limit)
+        warm = _warm_start(instance, request)
+        known = None
+        if copies is None and not visit_once_suffices(instance):
+            # the model's own bound will not cover revisits: seek one that does first, and
+            # where the warm start already meets it, that is the proof (no search needed)
+            known = _bound_first(instance, request, warm)
+            if warm is not None and _value(instance, warm) >= known.J - 1e-9:
+                return _met_by(instance, request, warm, known, clock)
         model = ExactModel(copies.instance if copies else instance, request.locked)
         if copies is not None:
             order_copies(model, copies)
-        warm = _warm_start(instance, request)
         seed = None if warm is None else (copies.there(warm.stops) if copies else warm.stops)
         hinted = seed is not None and model.hint(seed)
         solver = _solver(request, time.perf_counter() - clock)
@@ -81,7 +89,7 @@ class ExactPlanner:
         meta["revisits"] = _revisits_note(instance, copies)
         if "bound_J" in meta:
             if copies is None and not visit_once_suffices(instance):
-                meta["bound_J"] = _bound_with_revisits(instance, meta, meta["objective_J"], meta["bound_J"])
+                meta["bound_J"] = _bound_with_revisits(instance, meta, meta["objective_J"], meta["bound_J"], known)
             else:  # both bounds hold for every plan: keep the tighter
                 meta["bound_J"] = max(min(meta["bound_J"], routing_free(instance).J), meta["objective_J"])
             _proved_by_bound(meta)
@@ -104,10 +112,7 @@ class ExactPlanner:
         plan = _sub_plan(instance, request, LARGE_PLANNER, limit / 2)
         J = score_plan(instance, plan).J if plan is not None and score_plan(instance, plan).feasible else 0.0
         left = limit - (time.perf_counter() - clock)
-        bound = routing_free(instance)
-        if J < bound.J - 1e-9:
-            relaxed = path_relaxation(instance, max(left, MIN_SOLVE_S))
-            bound = relaxed if relaxed.J < bound.J else bound
+        bound = best_bound(instance, max(left, MIN_SOLVE_S), lower_J=J)
         bound_J = max(bound.J, J)
         meta: dict[str, Any] = {
             "status": "OPTIMAL" if bound_J - 1e-9 <= J else "FEASIBLE",
@@ -168,6 +173,32 @@ def _proved_by_bound(meta: dict[str, Any]) -> None:
         meta["status_note"] = "the plan meets an upper bound over every plan (pvt_app.optwind.bounds)"
 
 
+def _value(instance: Instance, plan: Plan) -> float:
+    score = score_plan(instance, plan)
+    return score.J if score.feasible else 0.0
+
+
+def _bound_first(instance: Instance, request: PlanRequest, warm: Plan | None) -> Bound:
+    """A bound over every plan (bounds.best_bound) in at most BOUND_SHARE of the limit."""
+    limit = float(request.time_limit_s or DEFAULT_TIME_LIMIT_S) * BOUND_SHARE
+    return best_bound(instance, max(limit, MIN_SOLVE_S), lower_J=0.0 if warm is None else _value(instance, warm))
+
+
+def _met_by(instance: Instance, request: PlanRequest, warm: Plan, bound: Bound, clock: float) -> Plan:
+    """The warm start meets a bound over every plan: it is optimal, proven without a search."""
+    J = _value(instance, warm)
+    if request.progress:
+        request.progress(J, f"J {J:g}, bound {bound.J:g}")
+    meta: dict[str, Any] = {
+        "status": "OPTIMAL", "nodes": len(instance.nodes), "warm_start": request.options.get("warm_start"),
+        "objective_J": J, "bound_J": max(bound.J, J), "gap_pct": 0.0, "bound_source": bound.source,
+        "status_note": "the warm start meets an upper bound over every plan (pvt_app.optwind.bounds)",
+        "revisits": _revisits_note(instance, None), "plan_from": "warm start (proven optimal by the bound)",
+        "wall_s": round(time.perf_counter() - clock, 3),
+    }
+    return Plan(without_idle_images(instance, warm.stops), planner="exact", meta=meta)
+
+
 def _revisits_note(inst: Instance, copies: Copies | None) -> str:
     if copies is not None:
         return f"modelled: {len(copies.original)} node copies for {len(inst.nodes)} nodes"
@@ -176,14 +207,16 @@ def _revisits_note(inst: Instance, copies: Copies | None) -> str:
     return "not modelled (too many copies, or locked stops): bound_J comes from pvt_app.optwind.bounds"
 
 
-def _bound_with_revisits(inst: Instance, meta: dict[str, Any], objective: float, once: float) -> float:
+def _bound_with_revisits(inst: Instance, meta: dict[str, Any], objective: float, once: float,
+                         known: Bound | None = None) -> float:
     """The model stops at each node once, so its bound covers only such plans when a revisit
     could earn more (bounds.visit_once_suffices): report that one as `bound_visit_once_J`,
-    and as `bound_J` a bound over every plan. OPTIMAL stands only if the two meet."""
+    and as `bound_J` a bound over every plan (`known`, or bounds.best_bound's). OPTIMAL
+    stands only if the two meet."""
     meta["bound_visit_once_J"] = once
-    valid = routing_free(inst).J
-    if objective < valid - 1e-9:
-        valid = min(valid, path_relaxation(inst, REVISIT_BOUND_S).J)
+    bound = known if known is not None else best_bound(inst, REVISIT_BOUND_S, lower_J=objective)
+    valid = bound.J
+    meta["bound_source"] = bound.source
     if meta["status"] == "OPTIMAL" and objective < valid - 1e-9:
         meta["status"] = "FEASIBLE"
         meta["status_note"] = "optimal among plans that stop at each node once; a revisit may earn more"

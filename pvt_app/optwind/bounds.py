@@ -72,6 +72,7 @@ from pvt_app.optwind.value import (
 )
 
 DEFAULT_TIME_LIMIT_S = 5.0
+WALK_SHARE = 0.6  # of best_bound's time, at most, for the walk search
 
 
 @dataclass(frozen=True)
@@ -446,15 +447,17 @@ def walk_bound(inst: Instance, time_limit_s: float = DEFAULT_TIME_LIMIT_S, lower
 
 def best_bound(inst: Instance, time_limit_s: float = DEFAULT_TIME_LIMIT_S, lower_J: float = 0.0) -> Bound:
     """The tightest of the providers within the time limit: the routing-free bound, the
-    path relaxation, then the walk search in what is left (where it applies). `lower_J`
-    (a feasible plan's J, optional) only speeds the walk search up."""
+    walk search (where it applies; most of the time), then the path relaxation in what is
+    left. `lower_J` (a feasible plan's J, optional) speeds the walk search up, and once a
+    bound meets it nothing more is run."""
     clock = time.perf_counter()
     best = routing_free(inst)
     if lower_J >= best.J - 1e-9:
         return best
-    relaxed = path_relaxation(inst, time_limit_s / 2)
-    best = relaxed if relaxed.J < best.J else best
+    walked = walk_bound(inst, WALK_SHARE * time_limit_s, lower_J)
+    if walked is not None and walked.J < best.J:
+        best = walked
     if lower_J >= best.J - 1e-9:
         return best
-    walked = walk_bound(inst, time_limit_s - (time.perf_counter() - clock), lower_J)
-    return walked if walked is not None and walked.J < best.J else best
+    relaxed = path_relaxation(inst, max(time_limit_s - (time.perf_counter() - clock), 0.1))
+    return relaxed if relaxed.J < best.J else best

@@ -25,7 +25,7 @@ def bound_for(inst: Instance, J: float = 0.0, time_limit_s: float = DEFAULT_TIME
     free = routing_free(inst)
     if J >= free.J - 1e-9:
         return free
-    _KNOWN[inst.hash] = found = best_bound(inst, time_limit_s)
+    _KNOWN[inst.hash] = found = best_bound(inst, time_limit_s, lower_J=J)
     return found
 
 
