@@ -2,15 +2,18 @@
 
 A bound here holds for *every* plan DESIGN §6 allows — stops in any order, a node visited
 more than once, stops that image nothing — so `J ≤ bound` for whatever a planner returns,
-and `gap_pct = 100·(bound − J)/bound` is a guarantee, not an estimate. Two providers, no
+and `gap_pct = 100·(bound − J)/bound` is a guarantee, not an estimate. Three providers, no
 geometry:
 
 - `routing_free`: every face earns its cap if some pair of its valid views makes a stereo
   pair, else its best single score (the `achievable_max` of DESIGN §5, counting a view
   that pairs with itself when the relative view angle may be 0).
-- `path_relaxation`: a MIP (OR-Tools' linear solver: SCIP, or HiGHS) over the *positions*
+- `path_relaxation`: a CP-SAT model over the *positions*
   the rover visits, a simple path from the start that pays for driving and imaging time.
   Its dual bound is valid when the solver stops early, so it is a bound at any time limit.
+- `walk_bound`: an exhaustive search over when the rover is where (grid instances with a
+  free end), tight where the path relaxation is loose; its argument is in
+  pvt_app/optwind/walks.py. It claims a bound only when the search finishes.
 
 Why the path relaxation holds for every allowed plan (the argument in full):
 

@@ -29,8 +29,9 @@ Why the search may skip what it skips (each cut keeps a walk at least as good):
 2. A departure that takes no view the earlier departure choice did not: later, nothing more.
 3. A stay (not the start) that adds no view: going straight from the stay before to the
    next is no longer (triangle inequality) and no later, and that walk is searched too.
-4. A state (position, arrival, distance) already reached with a superset of the views:
-   whatever follows this one follows that one.
+4. A state (position, arrival, distance) already reached with a superset of the views, or
+   with the same views no later and having driven no more: whatever follows this one
+   follows that one.
 5. A state whose optimistic value — its views, plus everything at every position within
    the remaining distance from its earliest possible arrival on — cannot beat the best
    walk found, or the lower bound the caller proved with a plan.
@@ -51,6 +52,7 @@ from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.value import ViewRating, absolute_ratings
 
 EPS = 1e-9  # in divisions: window ends are closed, so a touch counts (the relaxing way)
+MAX_DEPTH = 400  # stays on one walk; deeper (a huge instance) and the search gives up, claiming nothing
 
 
 @dataclass(frozen=True)
@@ -91,6 +93,16 @@ class _Views:
                     and _pairs(inst, ra, rb)) for ra in ratings
             ])
         self._values: dict[int, float] = {}
+        self._pairs: list[dict[int, bool]] = [{} for _ in range(P)]
+        # since[l][k]: the views at l in divisions k and after (a stay to the end)
+        self.since = [[0] * (T + 1) for _ in range(L)]
+        for l in range(L):
+            for t in range(T - 1, -1, -1):
+                self.since[l][t] = self.since[l][t + 1] | self.at[l][t]
+
+    def onwards(self, l: int, lo: float) -> int:
+        """The views at position l from `lo` (in divisions) to the end of the mission."""
+        return self.since[l][min(self.T, max(0, math.ceil(lo - 1 - EPS)))]
 
     def during(self, l: int, lo: float, hi: float) -> int:
         """The views at position l over [lo, hi] (in divisions)."""
@@ -106,13 +118,19 @@ class _Views:
         full, total = (1 << self.L) - 1, 0.0
         for p in range(self.P):
             block = (seen >> (p * self.L)) & full
-            if not block:
-                continue
-            total += self.first[p]
-            if self.pair[p] > 0 and any(self.mates[p][l] & block for l in _bits(block)):
-                total += self.pair[p]
+            if block:
+                total += self.first[p]
+                if self.pair[p] > 0 and self._paired(p, block):
+                    total += self.pair[p]
         self._values[seen] = total
         return total
+
+    def _paired(self, p: int, block: int) -> bool:
+        """Whether two of the positions in `block` (bits) see face p as a stereo pair."""
+        known = self._pairs[p].get(block)
+        if known is None:
+            known = self._pairs[p][block] = any(self.mates[p][l] & block for l in _bits(block))
+        return known
 
 
 def _bits(x: int) -> list[int]:
@@ -137,12 +155,20 @@ class _Search:
         self.deadline = deadline
         self.states = 0
         self.memo: dict[tuple[int, float, float], list[int]] = {}
-        self.out_of_time = False
+        self.same: dict[tuple[int, int], list[tuple[float, float]]] = {}
+        L = self.views.L  # each position's others, nearest first
+        self.near = [sorted((float(d[l, m]), m) for m in range(L) if m != l and math.isfinite(d[l, m]))
+                     for l in range(L)]
+        self.out_of_time = False  # or too deep: either way the search did not finish
 
     def run(self, start: int) -> None:
         self._visit(start, 0.0, 0.0, 0, first=True)
 
     def _dominated(self, l: int, a: float, driven: float, seen: int) -> bool:
+        same = self.same.setdefault((l, seen), [])
+        if any(a2 <= a and d2 <= driven for a2, d2 in same):
+            return True  # cut 4: the same views, here no later and having driven no more
+        same.append((a, driven))
         known = self.memo.setdefault((l, a, driven), [])
         if any(seen | other == other for other in known):
             return True  # cut 4
@@ -150,23 +176,28 @@ class _Search:
         return False
 
     def _reach(self, l: int, a: float, driven: float) -> list[tuple[int, float]]:
-        left = self.budget - driven
-        return [(m, float(self.d[l, m])) for m in range(self.views.L)
-                if m != l and self.d[l, m] <= left + 1e-9 and a + self.d[l, m] / self.unit <= self.horizon + EPS]
+        left, out = self.budget - driven + 1e-9, []
+        for leg, m in self.near[l]:
+            if leg > left:
+                break
+            if a + leg / self.unit <= self.horizon + EPS:
+                out.append((m, leg))
+        return out
 
-    def _visit(self, l: int, a: float, driven: float, seen: int, first: bool = False) -> None:
+    def _visit(self, l: int, a: float, driven: float, seen: int, first: bool = False, depth: int = 0) -> None:
         self.states += 1
-        if self.states % 4096 == 1 and time.perf_counter() > self.deadline:
+        if (self.states % 4096 == 1 and time.perf_counter() > self.deadline) or depth > MAX_DEPTH:
             self.out_of_time = True
         if self.out_of_time or self._dominated(l, a, driven, seen):
             return
         views, h = self.views, self.horizon
-        here = seen | views.during(l, a, h)
+        tail = views.onwards if h >= views.T else lambda m, lo: views.during(m, lo, h)
+        here = seen | tail(l, a)
         self.best = max(self.best, views.value(here))
         reach = self._reach(l, a, driven)
         hope = here
         for m, leg in reach:
-            hope |= views.during(m, a + leg / self.unit, h)
+            hope |= tail(m, a + leg / self.unit)
         if views.value(hope) <= self.best + 1e-9:
             return  # cut 5
         previous = None if first else seen
@@ -178,7 +209,7 @@ class _Search:
             for m, leg in reach:
                 arrival = dep + leg / self.unit
                 if arrival <= h + EPS:
-                    self._visit(m, arrival, driven + leg, taken)
+                    self._visit(m, arrival, driven + leg, taken, depth=depth + 1)
 
 
 def walk_search(inst: Instance, d: np.ndarray, time_limit_s: float, lower_J: float = 0.0) -> WalkResult:

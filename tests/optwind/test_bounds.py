@@ -172,19 +172,22 @@ def test_images_at_a_named_end_taken_on_the_way_count_in_the_path_relaxation():
 def tight_grid(seed: int) -> Instance:
     """pit-24-tight in small: a division distance budget makes a leg take a good part of a
     division (v_eff = 15 m per division), faces lit in one or two divisions only, a total
-    distance budget, images that take no time (so every stop takes all its valid views)."""
+    distance budget, images that take no time (so every stop takes all its valid views).
+    Seeds below 16: 3 positions, divisions and faces; from 16 on, 4 of each."""
+    size = 3 if seed < 16 else 4
     rng = random.Random(1000 + seed)
-    xs = sorted([0.0, rng.uniform(5.0, 25.0), rng.uniform(-25.0, -5.0)])
+    xs = sorted([0.0] + [rng.uniform(-25.0, 25.0) for _ in range(size - 1)]) if size > 3 else \
+        sorted([0.0, rng.uniform(5.0, 25.0), rng.uniform(-25.0, -5.0)])
     dist = np.abs(np.subtract.outer(xs, xs))
     view = [[(rng.uniform(-40, 40), rng.uniform(-40, 40)) if rng.random() < 0.7 else None
-             for _ in range(3)] for _ in range(3)]
-    lit = [rng.sample(range(3), rng.choice([1, 2])) for _ in range(3)]  # per face: its divisions
-    sun = [[(0.0, 20.0) if t in lit[p] else None for p in range(3)] for t in range(3)]
+             for _ in range(size)] for _ in range(size)]
+    lit = [rng.sample(range(size), rng.choice([1, 2])) for _ in range(size)]  # per face: its divisions
+    sun = [[(0.0, 20.0) if t in lit[p] else None for p in range(size)] for t in range(size)]
     return grid_instance(view, sun, dist, division_s=1000.0, speed_mps=1.0, division_distance_m=15.0,
-                         total_distance_m=rng.uniform(15.0, 45.0), start=rng.randrange(3))
+                         total_distance_m=rng.uniform(15.0, 15.0 * size), start=rng.randrange(size))
 
 
-TIGHT_SEEDS = range(16)
+TIGHT_SEEDS = [*range(16), *range(17, 23)]  # 16 and 23: the brute force takes 5–20 s
 
 
 @pytest.fixture(scope="module")
@@ -226,3 +229,11 @@ def test_a_view_reached_as_its_window_closes_counts_in_the_walk_bound():
 def test_the_walk_bound_proves_nothing_where_it_does_not_apply_or_runs_out_of_time():
     assert walk_bound(revisit_instance(), 5.0) is None  # explicit nodes
     assert walk_bound(tight_grid(0), 0.0) is None  # no time: not finished, no claim
+
+
+def test_a_walk_search_that_goes_too_deep_claims_nothing(monkeypatch):
+    import pvt_app.optwind.walks as walks
+
+    monkeypatch.setattr(walks, "MAX_DEPTH", 0)  # no stay beyond the start
+    deep = [seed for seed in TIGHT_SEEDS if walk_bound(tight_grid(seed), 5.0) is None]
+    assert deep  # those that needed a second stay were not claimed
