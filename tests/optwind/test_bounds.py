@@ -237,3 +237,15 @@ def test_a_walk_search_that_goes_too_deep_claims_nothing(monkeypatch):
     monkeypatch.setattr(walks, "MAX_DEPTH", 0)  # no stay beyond the start
     deep = [seed for seed in TIGHT_SEEDS if walk_bound(tight_grid(seed), 5.0) is None]
     assert deep  # those that needed a second stay were not claimed
+
+
+def test_exact_proves_its_warm_start_optimal_by_a_bound_over_every_plan(optima):
+    # max_nodes=6 leaves no room for node copies, so the model's own bound would not cover
+    # revisits: exact seeks a bound over every plan first, and ils's plan meets it
+    inst = random_grid(11)
+    result = run_planner("exact:max_nodes=6", inst, time_limit_s=10)
+    meta = result.plan.meta
+    assert result.score.feasible and pytest.approx(optima[11]) == result.score.J
+    assert meta["status"] == "OPTIMAL" and meta["bound_source"] == "walk search"
+    assert pytest.approx(optima[11]) == meta["bound_J"] and meta["gap_pct"] == 0.0
+    assert meta["plan_from"].startswith("warm start (proven optimal")
