@@ -75,6 +75,8 @@ class ExactPlanner:
             # the model's own bound will not cover revisits: seek one that does first, and
             # where the warm start already meets it, that is the proof (no search needed)
             known = _bound_first(instance, request, warm)
+            if known.witness and (warm is None or _value(instance, Plan(known.witness)) > _value(instance, warm)):
+                warm = Plan(known.witness, planner="walk search")  # the walk the bound came from
             if warm is not None and _value(instance, warm) >= known.J - 1e-9:
                 return _met_by(instance, request, warm, known, clock)
         model = ExactModel(copies.instance if copies else instance, request.locked)
@@ -190,7 +192,8 @@ def _met_by(instance: Instance, request: PlanRequest, warm: Plan, bound: Bound, 
     if request.progress:
         request.progress(J, f"J {J:g}, bound {bound.J:g}")
     meta: dict[str, Any] = {
-        "status": "OPTIMAL", "nodes": len(instance.nodes), "warm_start": request.options.get("warm_start"),
+        "status": "OPTIMAL", "nodes": len(instance.nodes),
+        "warm_start": warm.planner or request.options.get("warm_start"),
         "objective_J": J, "bound_J": max(bound.J, J), "gap_pct": 0.0, "bound_source": bound.source,
         "status_note": "the warm start meets an upper bound over every plan (pvt_app.optwind.bounds)",
         "revisits": _revisits_note(instance, None), "plan_from": "warm start (proven optimal by the bound)",

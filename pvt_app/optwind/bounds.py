@@ -63,6 +63,7 @@ from typing import Any
 import numpy as np
 
 from pvt_app.optwind.instance import Instance
+from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.thresholds import ComponentThresholds
 from pvt_app.optwind.value import (
     TOL,
@@ -72,6 +73,7 @@ from pvt_app.optwind.value import (
     check_view,
     j_max,
     pair_reason,
+    score_plan,
 )
 
 DEFAULT_TIME_LIMIT_S = 5.0
@@ -86,6 +88,7 @@ class Bound:
     source: str
     seconds: float = 0.0
     proven: bool = True  # False: the relaxation's solver stopped before closing its own gap
+    witness: tuple[Stop, ...] = ()  # a feasible plan the provider found on the way, if any
 
     def value_pct(self, inst: Instance) -> float:
         jm = j_max(inst)
@@ -440,12 +443,16 @@ def faces_at(inst: Instance, n: int) -> list[int]:
 def walk_bound(inst: Instance, time_limit_s: float = DEFAULT_TIME_LIMIT_S, lower_J: float = 0.0) -> Bound | None:
     """The walk search's bound (pvt_app/optwind/walks.py, where the argument is), or None
     where it does not apply or did not finish in time. `lower_J`: a feasible plan's J."""
-    from pvt_app.optwind.walks import applies, walk_search
+    from pvt_app.optwind.walks import applies, walk_plan, walk_search
 
     if not applies(inst):
         return None
     found = walk_search(inst, _closure(inst.dist), time_limit_s, lower_J)
-    return Bound(found.J, "walk search", found.seconds) if found.complete else None
+    if not found.complete:
+        return None
+    stops = walk_plan(inst, found.stays)
+    feasible = bool(stops) and score_plan(inst, Plan(stops)).feasible
+    return Bound(found.J, "walk search", found.seconds, witness=stops if feasible else ())
 
 
 def best_bound(inst: Instance, time_limit_s: float = DEFAULT_TIME_LIMIT_S, lower_J: float = 0.0) -> Bound:

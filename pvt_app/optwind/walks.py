@@ -49,6 +49,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pvt_app.optwind.instance import Instance
+from pvt_app.optwind.plan import Stop
 from pvt_app.optwind.value import ViewRating, absolute_ratings
 
 EPS = 1e-9  # in divisions: window ends are closed, so a touch counts (the relaxing way)
@@ -63,6 +64,7 @@ class WalkResult:
     complete: bool
     states: int
     seconds: float
+    stays: tuple[tuple[int, float, float], ...] = ()  # the best walk: (position, arrival, departure)
 
 
 def applies(inst: Instance) -> bool:
@@ -159,6 +161,8 @@ class _Search:
         L = self.views.L  # each position's others, nearest first
         self.near = [sorted((float(d[l, m]), m) for m in range(L) if m != l and math.isfinite(d[l, m]))
                      for l in range(L)]
+        self.walk: list[tuple[int, float, float]] = []  # the stays before the current one
+        self.best_walk: tuple[tuple[int, float, float], ...] = ()
         self.out_of_time = False  # or too deep: either way the search did not finish
 
     def run(self, start: int) -> None:
@@ -193,7 +197,9 @@ class _Search:
         views, h = self.views, self.horizon
         tail = views.onwards if h >= views.T else lambda m, lo: views.during(m, lo, h)
         here = seen | tail(l, a)
-        self.best = max(self.best, views.value(here))
+        if views.value(here) > self.best + 1e-9:
+            self.best = views.value(here)
+            self.best_walk = (*self.walk, (l, a, h))
         reach = self._reach(l, a, driven)
         hope = here
         for m, leg in reach:
@@ -206,10 +212,12 @@ class _Search:
             if taken == previous:
                 continue  # cuts 2 and 3
             previous = taken
+            self.walk.append((l, a, dep))
             for m, leg in reach:
                 arrival = dep + leg / self.unit
                 if arrival <= h + EPS:
                     self._visit(m, arrival, driven + leg, taken, depth=depth + 1)
+            self.walk.pop()
 
 
 def walk_search(inst: Instance, d: np.ndarray, time_limit_s: float, lower_J: float = 0.0) -> WalkResult:
@@ -218,4 +226,20 @@ def walk_search(inst: Instance, d: np.ndarray, time_limit_s: float, lower_J: flo
     clock = time.perf_counter()
     search = _Search(inst, d, lower_J, clock + time_limit_s)
     search.run(inst.spec.positions.start)
-    return WalkResult(search.best, not search.out_of_time, search.states, time.perf_counter() - clock)
+    return WalkResult(search.best, not search.out_of_time, search.states, time.perf_counter() - clock,
+                      search.best_walk)
+
+
+def walk_plan(inst: Instance, stays: tuple[tuple[int, float, float], ...]) -> tuple[Stop, ...]:
+    """The best walk as a plan: a stop at each (division, position) the walk is at, imaging
+    each face seen from that position for the first time. Images take time in the real
+    schedule, so the caller scores it (it may be late at a window's end)."""
+    views, taken, stops = _Views(inst), 0, []
+    for l, lo, hi in stays:
+        for t in range(max(0, math.ceil(lo - 1 - EPS)), min(inst.n_divisions - 1, math.floor(hi + EPS)) + 1):
+            new = views.at[l][t] & ~taken
+            taken |= new
+            faces = tuple(b // views.L for b in _bits(new))
+            if faces:
+                stops.append(Stop(inst.node_index(t, l), faces))
+    return tuple(stops)

@@ -203,6 +203,9 @@ def test_the_walk_bound_is_the_optimum_where_the_timing_limits_the_value(seed, t
     walked = walk_bound(inst, time_limit_s=30.0)
     assert walked is not None and walked.source == "walk search"
     assert pytest.approx(tight_optima[seed]) == walked.J
+    if walked.J > 0:  # the walk it came from, as a plan, earns it (images take no time here)
+        witness = score_plan(inst, Plan(walked.witness))
+        assert witness.feasible and pytest.approx(walked.J) == witness.J
     assert tight_optima[seed] - 1e-9 <= path_relaxation(inst, 5.0).J
     assert tight_optima[seed] - 1e-9 <= best_bound(inst, 10.0).J
 
