@@ -456,18 +456,18 @@ def walk_bound(inst: Instance, time_limit_s: float = DEFAULT_TIME_LIMIT_S, lower
 
 
 def best_bound(inst: Instance, time_limit_s: float = DEFAULT_TIME_LIMIT_S, lower_J: float = 0.0) -> Bound:
-    """The tightest of the providers within the time limit: the routing-free bound, the
-    walk search (where it applies; most of the time), then the path relaxation in what is
-    left. `lower_J` (a feasible plan's J, optional) speeds the walk search up, and once a
-    bound meets it nothing more is run."""
+    """The tightest of the providers within the time limit: the routing-free bound, then the
+    walk search (where it applies, in WALK_SHARE of the time), or where it does not apply or
+    did not finish, the path relaxation in what is left. `lower_J` (a feasible plan's J,
+    optional) speeds the walk search up, and once a bound meets it nothing more is run."""
     clock = time.perf_counter()
     best = routing_free(inst)
     if lower_J >= best.J - 1e-9:
         return best
     walked = walk_bound(inst, WALK_SHARE * time_limit_s, lower_J)
-    if walked is not None and walked.J < best.J:
-        best = walked
-    if lower_J >= best.J - 1e-9:
-        return best
+    if walked is not None:
+        # it sees the routes and the windows; the path relaxation would add only the imaging
+        # time, and its model can take seconds past its limit to build on a loaded machine
+        return walked if walked.J < best.J else best
     relaxed = path_relaxation(inst, max(time_limit_s - (time.perf_counter() - clock), 0.1))
     return relaxed if relaxed.J < best.J else best

@@ -190,7 +190,7 @@ class _Search:
 
     def _visit(self, l: int, a: float, driven: float, seen: int, first: bool = False, depth: int = 0) -> None:
         self.states += 1
-        if (self.states % 4096 == 1 and time.perf_counter() > self.deadline) or depth > MAX_DEPTH:
+        if (self.states % 256 == 1 and time.perf_counter() > self.deadline) or depth > MAX_DEPTH:
             self.out_of_time = True
         if self.out_of_time or self._dominated(l, a, driven, seen):
             return
