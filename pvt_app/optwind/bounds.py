@@ -62,6 +62,7 @@ from typing import Any
 
 import numpy as np
 
+from pvt_app.optwind import walks
 from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.thresholds import ComponentThresholds
@@ -443,14 +444,12 @@ def faces_at(inst: Instance, n: int) -> list[int]:
 def walk_bound(inst: Instance, time_limit_s: float = DEFAULT_TIME_LIMIT_S, lower_J: float = 0.0) -> Bound | None:
     """The walk search's bound (pvt_app/optwind/walks.py, where the argument is), or None
     where it does not apply or did not finish in time. `lower_J`: a feasible plan's J."""
-    from pvt_app.optwind.walks import applies, walk_plan, walk_search
-
-    if not applies(inst):
+    if not walks.applies(inst):
         return None
-    found = walk_search(inst, _closure(inst.dist), time_limit_s, lower_J)
+    found = walks.walk_search(inst, _closure(inst.dist), _pairs, time_limit_s, lower_J)
     if not found.complete:
         return None
-    stops = walk_plan(inst, found.stays)
+    stops = walks.walk_plan(inst, found.stays)
     feasible = bool(stops) and score_plan(inst, Plan(stops)).feasible
     return Bound(found.J, "walk search", found.seconds, witness=stops if feasible else ())
 

@@ -44,7 +44,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -52,6 +54,7 @@ from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Stop
 from pvt_app.optwind.value import ViewRating, absolute_ratings
 
+Pairs = Callable[[Instance, ViewRating, ViewRating], bool]
 EPS = 1e-9  # in divisions: window ends are closed, so a touch counts (the relaxing way)
 MAX_DEPTH = 400  # stays on one walk; deeper (a huge instance) and the search gives up, claiming nothing
 
@@ -75,9 +78,7 @@ def applies(inst: Instance) -> bool:
 class _Views:
     """Valid views as bits: bit `p·L + l` is "face p seen validly from position l"."""
 
-    def __init__(self, inst: Instance) -> None:
-        from pvt_app.optwind.bounds import _pairs
-
+    def __init__(self, inst: Instance, pairs: Pairs | None = None) -> None:
         ab = absolute_ratings(inst)
         L, T, P = inst.n_positions, inst.n_divisions, inst.n_faces
         self.L, self.T, self.P = L, T, P
@@ -86,14 +87,8 @@ class _Views:
         cap = np.asarray(inst.cap, dtype=float)
         self.first = [float(x) for x in np.minimum(cap, np.asarray(inst.step, dtype=float))]
         self.pair = [float(c) - f for c, f in zip(cap, self.first)]
-        self.mates: list[list[int]] = []  # per face, per position: positions whose view pairs
-        for p in range(P):
-            ratings = [ViewRating(inst.view_u[l, p], None, inst.view_xy[l, p], None) if ab.view_ok[l, p]
-                       else None for l in range(L)]
-            self.mates.append([
-                sum(1 << b for b, rb in enumerate(ratings) if ra is not None and rb is not None
-                    and _pairs(inst, ra, rb)) for ra in ratings
-            ])
+        # per face, per position: the positions whose view pairs with its (none asked: no pairs)
+        self.mates = [self._mates(inst, ab, p, pairs) if pairs is not None else [0] * L for p in range(P)]
         self._values: dict[int, float] = {}
         self._pairs: list[dict[int, bool]] = [{} for _ in range(P)]
         # since[l][k]: the views at l in divisions k and after (a stay to the end)
@@ -105,6 +100,13 @@ class _Views:
     def onwards(self, l: int, lo: float) -> int:
         """The views at position l from `lo` (in divisions) to the end of the mission."""
         return self.since[l][min(self.T, max(0, math.ceil(lo - 1 - EPS)))]
+
+    def _mates(self, inst: Instance, ab: Any, p: int, pairs: Pairs) -> list[int]:
+        ratings = [ViewRating(inst.view_u[l, p], None, inst.view_xy[l, p], None) if ab.view_ok[l, p]
+                   else None for l in range(self.L)]
+        return [0 if ra is None else
+                sum(1 << b for b, rb in enumerate(ratings) if rb is not None and pairs(inst, ra, rb))
+                for ra in ratings]
 
     def during(self, l: int, lo: float, hi: float) -> int:
         """The views at position l over [lo, hi] (in divisions)."""
@@ -145,8 +147,8 @@ def _bits(x: int) -> list[int]:
 
 
 class _Search:
-    def __init__(self, inst: Instance, d: np.ndarray, lower_J: float, deadline: float) -> None:
-        self.views = _Views(inst)
+    def __init__(self, inst: Instance, d: np.ndarray, pairs: Pairs, lower_J: float, deadline: float) -> None:
+        self.views = _Views(inst, pairs)
         self.d = d
         length = inst.spec.divisions.length_s  # type: ignore[union-attr]
         self.unit = inst.v_eff * length  # metres per division of driving
@@ -220,11 +222,13 @@ class _Search:
             self.walk.pop()
 
 
-def walk_search(inst: Instance, d: np.ndarray, time_limit_s: float, lower_J: float = 0.0) -> WalkResult:
-    """R's best value (module docstring) within `time_limit_s`; `lower_J` is the value of a
-    plan the caller has (it only prunes: the answer is never below it)."""
+def walk_search(inst: Instance, d: np.ndarray, pairs: Pairs, time_limit_s: float, lower_J: float = 0.0) -> WalkResult:
+    """R's best value (module docstring) within `time_limit_s`, with shortest-path distances
+    `d` and `pairs` saying whether two views of a face (by view direction) make a stereo pair;
+    `lower_J` is the value of a plan the caller has (it only prunes: the answer is never
+    below it)."""
     clock = time.perf_counter()
-    search = _Search(inst, d, lower_J, clock + time_limit_s)
+    search = _Search(inst, d, pairs, lower_J, clock + time_limit_s)
     search.run(inst.spec.positions.start)
     return WalkResult(search.best, not search.out_of_time, search.states, time.perf_counter() - clock,
                       search.best_walk)
