@@ -2,15 +2,18 @@
 
 A bound here holds for *every* plan DESIGN §6 allows — stops in any order, a node visited
 more than once, stops that image nothing — so `J ≤ bound` for whatever a planner returns,
-and `gap_pct = 100·(bound − J)/bound` is a guarantee, not an estimate. Two providers, no
+and `gap_pct = 100·(bound − J)/bound` is a guarantee, not an estimate. Three providers, no
 geometry:
 
 - `routing_free`: every face earns its cap if some pair of its valid views makes a stereo
   pair, else its best single score (the `achievable_max` of DESIGN §5, counting a view
   that pairs with itself when the relative view angle may be 0).
-- `path_relaxation`: a MIP (OR-Tools' linear solver: SCIP, or HiGHS) over the *positions*
+- `path_relaxation`: a CP-SAT model over the *positions*
   the rover visits, a simple path from the start that pays for driving and imaging time.
   Its dual bound is valid when the solver stops early, so it is a bound at any time limit.
+- `walk_bound`: an exhaustive search over when the rover is where (grid instances with a
+  free end), tight where the path relaxation is loose; its argument is in
+  pvt_app/optwind/walks.py. It claims a bound only when the search finishes.
 
 Why the path relaxation holds for every allowed plan (the argument in full):
 
@@ -59,7 +62,9 @@ from typing import Any
 
 import numpy as np
 
+from pvt_app.optwind import walks
 from pvt_app.optwind.instance import Instance
+from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.thresholds import ComponentThresholds
 from pvt_app.optwind.value import (
     TOL,
@@ -69,9 +74,11 @@ from pvt_app.optwind.value import (
     check_view,
     j_max,
     pair_reason,
+    score_plan,
 )
 
 DEFAULT_TIME_LIMIT_S = 5.0
+WALK_SHARE = 0.6  # of best_bound's time, at most, for the walk search
 
 
 @dataclass(frozen=True)
@@ -82,6 +89,7 @@ class Bound:
     source: str
     seconds: float = 0.0
     proven: bool = True  # False: the relaxation's solver stopped before closing its own gap
+    witness: tuple[Stop, ...] = ()  # a feasible plan the provider found on the way, if any
 
     def value_pct(self, inst: Instance) -> float:
         jm = j_max(inst)
@@ -433,8 +441,32 @@ def faces_at(inst: Instance, n: int) -> list[int]:
     return list(range(inst.n_faces))
 
 
-def best_bound(inst: Instance, time_limit_s: float = DEFAULT_TIME_LIMIT_S) -> Bound:
-    """The tightest of the providers within the time limit."""
-    free = routing_free(inst)
-    relaxed = path_relaxation(inst, time_limit_s)
-    return relaxed if relaxed.J < free.J else free
+def walk_bound(inst: Instance, time_limit_s: float = DEFAULT_TIME_LIMIT_S, lower_J: float = 0.0) -> Bound | None:
+    """The walk search's bound (pvt_app/optwind/walks.py, where the argument is), or None
+    where it does not apply or did not finish in time. `lower_J`: a feasible plan's J."""
+    if not walks.applies(inst):
+        return None
+    found = walks.walk_search(inst, _closure(inst.dist), _pairs, time_limit_s, lower_J)
+    if not found.complete:
+        return None
+    stops = walks.walk_plan(inst, found.stays)
+    feasible = bool(stops) and score_plan(inst, Plan(stops)).feasible
+    return Bound(found.J, "walk search", found.seconds, witness=stops if feasible else ())
+
+
+def best_bound(inst: Instance, time_limit_s: float = DEFAULT_TIME_LIMIT_S, lower_J: float = 0.0) -> Bound:
+    """The tightest of the providers within the time limit: the routing-free bound, then the
+    walk search (where it applies, in WALK_SHARE of the time), or where it does not apply or
+    did not finish, the path relaxation in what is left. `lower_J` (a feasible plan's J,
+    optional) speeds the walk search up, and once a bound meets it nothing more is run."""
+    clock = time.perf_counter()
+    best = routing_free(inst)
+    if lower_J >= best.J - 1e-9:
+        return best
+    walked = walk_bound(inst, WALK_SHARE * time_limit_s, lower_J)
+    if walked is not None:
+        # it sees the routes and the windows; the path relaxation would add only the imaging
+        # time, and its model can take seconds past its limit to build on a loaded machine
+        return walked if walked.J < best.J else best
+    relaxed = path_relaxation(inst, max(time_limit_s - (time.perf_counter() - clock), 0.1))
+    return relaxed if relaxed.J < best.J else best
