@@ -1,17 +1,20 @@
 """The pycolmap pipeline: a run directory in, a model directory out.
 
 Output (`out_dir`): `points.ply` (the model in site metres: the dense cloud when the dense
-step ran and found points, else the sparse one), `sparse.ply` (the sparse points),
-`sparse/` (COLMAP binary model, site frame), `database.db` (features and matches),
-`recon.json` (route, registered images, per-image position / orientation error against the
-rover record, alignment residual, the dense pairs, seconds). Everything runs on the CPU
-with `num_threads` threads and a fixed seed.
+step ran and found points, else the sparse one; with several SfM components, the union of
+all of them, each aligned to the rover's poses on its own), `sparse.ply` (the sparse points,
+likewise the union), `sparse/` (COLMAP binary model of the largest component, site frame;
+component k ≥ 1 in `sparse/<k>/`), `database.db` (features and matches), `recon.json`
+(route, `components` and per-component `models`, registered images in any component, per-
+image position / orientation error against the rover record, alignment residual, the dense
+pairs, seconds). Everything runs on the CPU with `num_threads` threads and a fixed seed.
 """
 
 from __future__ import annotations
 
 import shutil
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -65,10 +68,10 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
     database = out / "database.db"
     _extract_and_match(run, captures, database, num_threads, max_image_size, max_features, wide_baseline)
     if route == "sfm":
-        model = _incremental(database, run, out, num_threads, seed)
+        models = _incremental(database, run, out, num_threads, seed)
     else:
-        model = _triangulate_known(database, run, captures, out, num_threads, seed)
-    result = _finish(run, captures, model, out, route, dense, num_threads, dense_stride)
+        models = [_triangulate_known(database, run, captures, out, num_threads, seed)]
+    result = _finish(run, captures, models, out, route, dense, num_threads, dense_stride)
     result.update({"seconds": time.perf_counter() - started, "max_features": max_features,
                    "wide_baseline": wide_baseline,
                    "num_threads": num_threads, "seed": seed})
@@ -76,7 +79,7 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
         known = out / "known-poses"
         (known / "sparse").mkdir(parents=True)
         begun = time.perf_counter()
-        extra = _finish(run, captures, _triangulate_known(database, run, captures, known, num_threads, seed),
+        extra = _finish(run, captures, [_triangulate_known(database, run, captures, known, num_threads, seed)],
                         known, "known-poses", dense, num_threads, dense_stride)
         extra["seconds"] = time.perf_counter() - begun
         write_json_atomic(known / "recon.json", extra)
@@ -132,7 +135,10 @@ def _pipeline_options(num_threads: int, seed: int) -> Any:
     opts.num_threads = num_threads
     opts.random_seed = seed
     opts.min_model_size = 2  # a planned stereo pair is a model
-    opts.multiple_models = False
+    # Every model the mapper can make, not only the first: pictures of walls that no picture
+    # links give separate models, and each is aligned to the rover's poses on its own.
+    opts.multiple_models = True
+    opts.max_num_models = 1000
     opts.ba_refine_focal_length = False  # the rover's camera is calibrated
     opts.ba_refine_extra_params = False
     opts.ba_refine_principal_point = False
@@ -147,16 +153,16 @@ def _pipeline_options(num_threads: int, seed: int) -> Any:
     return opts
 
 
-def _incremental(database: Path, run: Run, out: Path, num_threads: int, seed: int) -> Any:
+def _incremental(database: Path, run: Run, out: Path, num_threads: int, seed: int) -> list[Any]:
+    """The mapper's models with at least two registered images, largest first."""
     import pycolmap
 
     work = out / "mapper"
     work.mkdir()
     models = pycolmap.incremental_mapping(database, run.root, work, options=_pipeline_options(num_threads, seed))
     shutil.rmtree(work, ignore_errors=True)
-    if not models:
-        return None
-    return max(models.values(), key=lambda r: (r.num_reg_images(), r.num_points3D()))
+    ranked = sorted(models.items(), key=lambda kv: (-kv[1].num_reg_images(), -kv[1].num_points3D(), kv[0]))
+    return [model for _, model in ranked if model.num_reg_images() >= 2]
 
 
 def _triangulate_known(database: Path, run: Run, captures: list[Capture], out: Path,
@@ -199,7 +205,46 @@ def camera_poses(model: Any) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     return poses
 
 
-def _finish(run: Run, captures: list[Capture], model: Any, out: Path, route: str, dense: bool,
+@dataclass
+class Component:
+    """One SfM model (a component of the image set) and its alignment to the rover poses:
+    the registered image names (sorted), their model-frame centres / rotations, the recorded
+    ones, the similarity, its inlier mask, and why its points are left out of the union
+    (None: they are in)."""
+
+    model: Any
+    names: list[str]
+    src_c: np.ndarray
+    src_r: np.ndarray
+    tgt_c: np.ndarray
+    tgt_r: np.ndarray
+    sim: Similarity
+    inliers: np.ndarray
+    left_out: str | None
+
+
+def _component(model: Any, by_name: dict[str, Capture], route: str) -> Component:
+    """Align one model to the recorded poses of its own images (known poses: already there).
+    Two images align too (scale from their recorded baseline, rotation from their centres
+    and orientations); images all recorded at one place give no scale, so that component's
+    points stay out of the union."""
+    poses = camera_poses(model)
+    names = sorted(poses)
+    src_c = np.array([poses[n][0] for n in names]).reshape(-1, 3)
+    src_r = np.array([poses[n][1] for n in names]).reshape(-1, 3, 3)
+    tgt_c = np.array([by_name[n].center for n in names]).reshape(-1, 3)
+    tgt_r = np.array([by_name[n].rotation for n in names]).reshape(-1, 3, 3)
+    left_out = None
+    if route == "known-poses":
+        sim, inliers = Similarity(1.0, np.eye(3), np.zeros(3)), np.ones(len(names), bool)
+    else:
+        sim, inliers = align_poses_robust(src_c, src_r, tgt_c, tgt_r)
+        if float(np.ptp(tgt_c, axis=0).max()) < 1e-6:
+            left_out = "its images were all recorded at one place: no baseline gives the model a scale"
+    return Component(model, names, src_c, src_r, tgt_c, tgt_r, sim, inliers, left_out)
+
+
+def _finish(run: Run, captures: list[Capture], models: list[Any], out: Path, route: str, dense: bool,
             num_threads: int, dense_stride: int) -> dict[str, Any]:
     import pycolmap
 
@@ -208,44 +253,74 @@ def _finish(run: Run, captures: list[Capture], model: Any, out: Path, route: str
         "reconstructor": "colmap", "pycolmap": pycolmap.__version__, "input_images": len(captures),
         "dense": PATCHMATCH_NOTE if dense else SPARSE_NOTE,
     }
-    poses = camera_poses(model) if model is not None else {}
-    if len(poses) < 2:
+    by_name = {c.image: c for c in captures}
+    parts = [part for part in (_component(m, by_name, route) for m in models) if len(part.names) >= 2]
+    if not parts:
         write_points_ply(out / "points.ply", np.zeros((0, 3)))
         write_points_ply(out / "sparse.ply", np.zeros((0, 3)))
+        registered = max((len(camera_poses(m)) for m in models), default=0)
         return {**base, "status": "no model", "problem": "fewer than two images registered",
-                "registered_images": len(poses), "points": 0, "sparse_points": 0, "images": [], "alignment": None,
-                "dense_pairs": [], "dense_seconds": 0.0}
-    by_name = {c.image: c for c in captures}
-    names = sorted(poses)
-    src_c = np.array([poses[n][0] for n in names])
-    src_r = np.array([poses[n][1] for n in names])
-    tgt_c = np.array([by_name[n].center for n in names])
-    tgt_r = np.array([by_name[n].rotation for n in names])
-    if route == "sfm":
-        sim, inliers = align_poses_robust(src_c, src_r, tgt_c, tgt_r)
-    else:
-        sim, inliers = Similarity(1.0, np.eye(3), np.zeros(3)), np.ones(len(names), bool)
-    model.transform(pycolmap.Sim3d(sim.scale, pycolmap.Rotation3d(sim.rotation), sim.translation))
-    model.write(out / "sparse")
-    sparse = np.array([p.xyz for p in model.points3D.values()]).reshape(-1, 3)
-    colors = np.array([p.color for p in model.points3D.values()]).reshape(-1, 3)
-    write_points_ply(out / "sparse.ply", sparse, colors)
-    begun = time.perf_counter()
-    points, pairs = _dense(run, model, num_threads, dense_stride) if dense else (np.zeros((0, 3)), [])
-    dense_s = time.perf_counter() - begun
+                "registered_images": registered, "components": 0, "models": [], "points": 0, "sparse_points": 0,
+                "images": [], "alignment": None, "dense_pairs": [], "dense_seconds": 0.0}
+    sparse: list[np.ndarray] = []
+    colors: list[np.ndarray] = []
+    dense_clouds: list[np.ndarray] = []
+    pairs: list[dict[str, Any]] = []
+    records: list[dict[str, Any]] = []
+    dense_s = 0.0
+    for k, part in enumerate(parts):
+        sim = part.sim
+        part.model.transform(pycolmap.Sim3d(sim.scale, pycolmap.Rotation3d(sim.rotation), sim.translation))
+        target = out / "sparse" / (str(k) if k else "")
+        target.mkdir(parents=True, exist_ok=True)
+        part.model.write(target)
+        xyz = np.array([pt.xyz for pt in part.model.points3D.values()]).reshape(-1, 3)
+        records.append(_component_record(k, part, len(xyz)))
+        if part.left_out:
+            continue
+        sparse.append(xyz)
+        colors.append(np.array([pt.color for pt in part.model.points3D.values()]).reshape(-1, 3))
+        if dense:
+            begun = time.perf_counter()
+            cloud, done = _dense(run, part.model, num_threads, dense_stride)
+            dense_s += time.perf_counter() - begun
+            dense_clouds.append(cloud)
+            pairs.extend({**pair, "component": k} for pair in done)
+    sparse_xyz = np.concatenate(sparse or [np.zeros((0, 3))])
+    sparse_rgb = np.concatenate(colors or [np.zeros((0, 3))])
+    write_points_ply(out / "sparse.ply", sparse_xyz, sparse_rgb)
+    points = np.concatenate(dense_clouds or [np.zeros((0, 3))])
     if len(points):
         write_points_ply(out / "points.ply", points)
     else:
-        write_points_ply(out / "points.ply", sparse, colors)
-        points = sparse
-    pos, ang = pose_errors(sim, src_c, src_r, tgt_c, tgt_r)
-    status, problem = model_status(len(sparse), tgt_c)
+        write_points_ply(out / "points.ply", sparse_xyz, sparse_rgb)
+        points = sparse_xyz
+    images = [image for k, part in enumerate(parts) for image in _image_records(k, part)]
+    status, problem = model_status(len(sparse_xyz), np.concatenate([part.tgt_c for part in parts]))
     return {
-        **base, "status": status, "problem": problem, "registered_images": len(names), "points": int(len(points)),
-        "sparse_points": int(len(sparse)), "dense_pairs": pairs, "dense_seconds": dense_s,
-        "images": [{"image": n, "position_error_m": float(p), "orientation_error_deg": float(a), "inlier": bool(i)}
-                   for n, p, a, i in zip(names, pos, ang, inliers)],
+        **base, "status": status, "problem": problem, "registered_images": len(images),
+        "components": len(parts), "models": records, "points": int(len(points)),
+        "sparse_points": int(len(sparse_xyz)), "dense_pairs": pairs, "dense_seconds": dense_s,
+        "images": sorted(images, key=lambda im: im["image"]), "alignment": records[0]["alignment"],
+    }
+
+
+def _image_records(k: int, part: Component) -> list[dict[str, Any]]:
+    pos, ang = pose_errors(part.sim, part.src_c, part.src_r, part.tgt_c, part.tgt_r)
+    return [{"image": n, "component": k, "position_error_m": float(p), "orientation_error_deg": float(a),
+             "inlier": bool(i)} for n, p, a, i in zip(part.names, pos, ang, part.inliers)]
+
+
+def _component_record(k: int, part: Component, sparse_points: int) -> dict[str, Any]:
+    """recon.json's `models[k]`: the component's images, points and alignment."""
+    sim = part.sim
+    pos, ang = pose_errors(sim, part.src_c, part.src_r, part.tgt_c, part.tgt_r)
+    inliers = part.inliers
+    return {
+        "component": k, "images": part.names, "registered_images": len(part.names), "sparse_points": sparse_points,
+        "in_union": part.left_out is None, "left_out": part.left_out,
         "alignment": {"scale": sim.scale, "rotation": sim.rotation.tolist(), "translation": sim.translation.tolist(),
+                      "cameras": len(part.names), "inliers": int(inliers.sum()),
                       "residual_m": float(np.sqrt(np.mean(pos[inliers] ** 2))),
                       "residual_deg": float(np.sqrt(np.mean(ang[inliers] ** 2)))},
     }

@@ -28,11 +28,14 @@ def parse_thresholds(text: str, source: str = "--thresholds") -> tuple[float, ..
 
 
 def reconstruction_text(result: dict[str, Any], out_dir: str) -> str:
+    models = result.get("components", 1)
     lines = [f"route {result['route']}: {result['registered_images']} of {result['input_images']} images "
-             f"registered, {result['points']} points, {result['seconds']:.1f} s"]
+             f"registered{f' in {models} components' if models > 1 else ''}, {result['points']} points, "
+             f"{result['seconds']:.1f} s"]
     align = result.get("alignment")
     if align:
-        lines.append(f"alignment to the rover poses: scale {align['scale']:.4g}, residual "
+        lines.append(f"alignment to the rover poses{' (largest component)' if models > 1 else ''}: "
+                     f"scale {align['scale']:.4g}, residual "
                      f"{align['residual_m']:.3f} m / {align['residual_deg']:.2f}°")
         worst = max(result["images"], key=lambda im: im["position_error_m"])
         lines.append(f"worst image {worst['image']}: {worst['position_error_m']:.3f} m, "

@@ -126,8 +126,9 @@ def read_recon(model_dir: str | Path) -> dict[str, Any]:
 
 
 def registration_check(recon: dict[str, Any], max_error_m: float) -> dict[str, Any]:
-    """Registered images and their position errors against the rover record; those beyond
-    `max_error_m` are listed as `misplaced` (registered is not the same as correct)."""
+    """Registered images (in any SfM component, each aligned on its own) and their position
+    errors against the rover record; those beyond `max_error_m` are listed as `misplaced`
+    (registered is not the same as correct)."""
     images = recon.get("images", [])
     errors = [im["position_error_m"] for im in images]
     return {

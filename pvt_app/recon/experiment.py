@@ -242,7 +242,9 @@ def pair_task(reconstructor: str, run_dir: str, images: list[str], model_dir: st
 
 def whole_task(reconstructor: str, run_dir: str, images: list[str], model_dir: str, max_features: int, truth: str,
                faces: Any, tau_m: float, targets: list[int]) -> dict[str, Any]:
-    """The whole planned trajectory reconstructed together, each target face scored."""
+    """The whole planned trajectory reconstructed together, each target face scored.
+    `registered_images` counts images in any of the reconstructor's components (each
+    aligned to the rover poses on its own), and the points are their union."""
     scorer = FaceScorer(Path(truth), faces, tau_m)
     out = Path(model_dir)
     recon = _reconstruct_pair(reconstructor, Path(run_dir), images, out, max_features)

@@ -78,11 +78,35 @@ def render(mesh: object, center: np.ndarray, rotation: np.ndarray, size: tuple[i
     return (255 * np.clip(image, 0, 1)).reshape(h, w).astype(np.uint8)
 
 
+def camera_path(n_images: int, distance_m: float = 5.0, groups: int = 1) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(centre, camera-to-world rotation) of each picture. One group: a gently curving 3 m
+    drive `distance_m` from the wall, looking at its middle. Two groups: two 1 m drives
+    2.5 m from the wall, one before each end (x = ∓2.5 m), whose pictures share no part
+    of the wall (each sees about 2.8 m of its 8 m)."""
+    if groups not in (1, 2):
+        raise ValueError(f"groups: expected 1 or 2, got {groups}")
+    poses, per_group = [], (n_images + 1) // 2
+    for k in range(n_images):
+        if groups == 1:
+            s = k / max(n_images - 1, 1)
+            center = np.array([-1.5 + 3.0 * s, -distance_m + 0.3 * (s - 0.5) ** 2, -0.5])
+            target = np.array([0.4 * (0.5 - s), 0.0, -2.0])
+        else:
+            group, at = divmod(k, per_group)
+            s = at / max(per_group - 1, 1)
+            x0 = -2.5 if group == 0 else 2.5
+            center = np.array([x0 - 0.5 + 1.0 * s, -2.5 + 0.1 * (s - 0.5) ** 2, -1.0])
+            target = np.array([x0 + 0.2 * (0.5 - s), 0.0, -2.0])
+        poses.append((center, look_at(center, target)))
+    return poses
+
+
 def write_synthetic_run(out: str | Path, n_images: int = 6, size: tuple[int, int] = (480, 360),
-                        distance_m: float = 5.0, seed: int = 0, fault_after: int | None = None) -> Path:
-    """Write a `pvt-run/1` directory of `n_images` views of the relief wall from cameras on a
-    gently curving 3 m drive `distance_m` away; with `fault_after=k` the run stops with a
-    fault event after k images. Returns the directory."""
+                        distance_m: float = 5.0, seed: int = 0, fault_after: int | None = None,
+                        groups: int = 1) -> Path:
+    """Write a `pvt-run/1` directory of `n_images` views of the relief wall from the cameras
+    of `camera_path` (`groups` 2: two sets of pictures no picture links); with
+    `fault_after=k` the run stops with a fault event after k images. Returns the directory."""
     from PIL import Image
 
     out = Path(out)
@@ -93,10 +117,7 @@ def write_synthetic_run(out: str | Path, n_images: int = 6, size: tuple[int, int
     f_px = 0.9 * w
     sun = np.array([0.3, -0.8, 0.5]) / np.linalg.norm([0.3, -0.8, 0.5])
     lines, count = [], n_images if fault_after is None else min(fault_after, n_images)
-    for k in range(count):
-        s = k / max(n_images - 1, 1)
-        center = np.array([-1.5 + 3.0 * s, -distance_m + 0.3 * (s - 0.5) ** 2, -0.5])
-        rotation = look_at(center, np.array([0.4 * (0.5 - s), 0.0, -2.0]))
+    for k, (center, rotation) in enumerate(camera_path(n_images, distance_m, groups)[:count]):
         name = f"images/s{k:03d}_f000.png"
         Image.fromarray(render(mesh, center, rotation, size, f_px, sun, seed)).save(out / name)
         lines.append({"event": "capture", "stop": k, "position": k, "face": 0, "image": name, "t_s": 60.0 * k,

@@ -1,0 +1,61 @@
+"""Every SfM model, not only the largest: a run whose pictures form two groups that no
+picture links gives two components, each aligned to the rover's poses on its own, and the
+model is their union."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from pvt_recon_colmap.pipeline import reconstruct_run
+
+from pvt_app.recon.evaluate import evaluate_model
+from pvt_app.recon.plyio import read_points_ply
+from pvt_app.recon.synthetic import write_synthetic_run
+
+
+@pytest.fixture(scope="module")
+def two_groups(tmp_path_factory):
+    """Three pictures of the wall's left end and two of its right end (no shared wall)."""
+    return write_synthetic_run(tmp_path_factory.mktemp("groups") / "run", n_images=5, size=(320, 240), groups=2)
+
+
+@pytest.fixture(scope="module")
+def recon(two_groups):
+    return reconstruct_run(two_groups, two_groups / "model", route="sfm", max_features=2048, num_threads=1,
+                           dense_stride=2)
+
+
+def test_two_groups_are_two_components_and_every_image_counts(recon):
+    assert recon["status"] == "ok" and recon["components"] == 2
+    assert recon["registered_images"] == 5 and len(recon["images"]) == 5
+    groups = sorted(sorted(model["images"]) for model in recon["models"])
+    assert groups == [[f"images/s{k:03d}_f000.png" for k in (0, 1, 2)],
+                      [f"images/s{k:03d}_f000.png" for k in (3, 4)]]
+    assert {im["component"] for im in recon["images"]} == {0, 1}
+    assert all(model["in_union"] for model in recon["models"])
+
+
+def test_each_component_is_aligned_on_its_own_even_with_two_images(recon):
+    """The mapper's components come out at arbitrary scales; each one's own similarity puts
+    its cameras where the rover recorded them (2.5 m from the wall: within 5 mm), the
+    two-image one too (its scale from the recorded baseline)."""
+    assert max(im["position_error_m"] for im in recon["images"]) < 0.005
+    assert max(im["orientation_error_deg"] for im in recon["images"]) < 0.2
+    assert [model["alignment"]["cameras"] for model in recon["models"]] == [3, 2]
+    assert recon["alignment"] == recon["models"][0]["alignment"]
+
+
+def test_the_model_is_the_union_of_the_aligned_components(recon, two_groups):
+    """points.ply holds both ends of the wall, on the truth surface; each component's COLMAP
+    model is written (the largest in sparse/, the other in sparse/1/)."""
+    points = read_points_ply(two_groups / "model" / "points.ply")
+    assert (points[:, 0] < -1.0).sum() > 1000 and (points[:, 0] > 1.0).sum() > 1000
+    assert not (np.abs(points[:, 0]) < 0.5).any()  # no picture sees the middle of the wall
+    scored = evaluate_model(two_groups / "model", two_groups / "truth.ply", (0.02, 0.05), spacing_m=0.05)
+    assert scored["precision"]["0.05"] > 0.95
+    assert {p["component"] for p in recon["dense_pairs"] if p["points"]} == {0, 1}
+    for sub in ("sparse", "sparse/1"):
+        assert (two_groups / "model" / sub / "images.bin").is_file()
+    assert json.loads((two_groups / "model" / "recon.json").read_text())["components"] == 2
