@@ -36,6 +36,10 @@ rover:
   min_approach_m: 1
   start: 0
   service_time: 2min
+  # Localisation error of the recorded camera poses (σ per axis, σ of heading), drawn per
+  # stop by the simulated rover. Assumed, not from the thesis (its Ch. 4 gives no figure):
+  # §7.1's tripods stood at surveyed positions, known to a few centimetres.
+  pose_noise: {position_m: 0.05, heading_deg: 0.5}
 camera:
   fov_deg: [40, 27]       # approximate: Canon EOS Rebel T3 (APS-C) with a wide lens setting
   pixels: [4272, 2848]

@@ -21,6 +21,10 @@ rover:
   min_approach_m: 3
   start: 0
   service_time: 60s
+  # Localisation error of the recorded camera poses (σ per axis, σ of heading), drawn per
+  # stop by the simulated rover. Assumed, not from the thesis (its Ch. 4 gives no figure): a
+  # planetary rover localised against orbital imagery to about half a metre.
+  pose_noise: {position_m: 0.5, heading_deg: 1.0}
 camera:
   fov_deg: [60, 45]
   pixels: [1024, 768]

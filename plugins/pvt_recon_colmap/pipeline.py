@@ -22,7 +22,7 @@ import numpy as np
 
 from pvt_app.errors import InputError
 from pvt_app.files.atomic import write_json_atomic
-from pvt_app.recon.align import Similarity, align_poses_robust, pose_errors
+from pvt_app.recon.align import Similarity, align_poses, align_poses_robust, pose_errors
 from pvt_app.recon.plyio import write_points_ply
 from pvt_app.recon.runfile import Capture, Run, load_run
 
@@ -36,10 +36,13 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
                     images: list[str] | None = None, num_threads: int = 2, seed: int = 0,
                     max_image_size: int = -1, max_features: int = 4096, quiet: bool = True,
                     also_known_poses: bool = False, dense: bool = True, dense_stride: int = 1,
-                    wide_baseline: bool = False) -> dict[str, Any]:
+                    wide_baseline: bool = False, pose_sigma_m: float | None = None) -> dict[str, Any]:
     """Reconstruct the captures of a run (all, or those whose image names are in `images`);
     `route` is `sfm` (incremental mapping, then alignment to the rover poses) or
-    `known-poses` (triangulation from the recorded poses). `max_features`: SIFT features
+    `known-poses` (triangulation from the recorded poses, then — when they are uncertain —
+    bundle adjustment of poses and points from there, the recorded positions held as priors
+    of σ `pose_sigma_m`: by default the run's `pose_noise.position_m`; 0 keeps the recorded
+    poses as they are). `max_features`: SIFT features
     per image; `max_image_size`: longest side images are scaled to (−1: as they are).
     `also_known_poses` (with `sfm`): also triangulate the same matches from the recorded
     poses into `out_dir/known-poses/`. `dense`: match posed image pairs densely on the CPU
@@ -57,9 +60,12 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
         raise InputError("--route", None, f"expected sfm or known-poses, got {route!r}")
     if dense_stride < 1:
         raise InputError(None, "--dense-stride", f"expected a whole number of pixels >= 1, got {dense_stride}")
+    if pose_sigma_m is not None and not pose_sigma_m >= 0:
+        raise InputError(None, "--pose-sigma", f"expected metres >= 0, got {pose_sigma_m}")
     started = time.perf_counter()
     run = load_run(run_dir)
     captures = _select(run, images)
+    sigma = recorded_sigma(run) if pose_sigma_m is None else float(pose_sigma_m)
     out = Path(out_dir)
     if out.exists():
         shutil.rmtree(out)
@@ -70,8 +76,10 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
     if route == "sfm":
         models = _incremental(database, run, out, num_threads, seed)
     else:
-        models = [_triangulate_known(database, run, captures, out, num_threads, seed)]
+        models = [_triangulate_known(database, run, captures, out, num_threads, seed, sigma)]
     result = _finish(run, captures, models, out, route, dense, num_threads, dense_stride)
+    if route == "known-poses":
+        result["refinement"] = _refinement_record(sigma)
     result.update({"seconds": time.perf_counter() - started, "max_features": max_features,
                    "wide_baseline": wide_baseline,
                    "num_threads": num_threads, "seed": seed})
@@ -79,8 +87,9 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
         known = out / "known-poses"
         (known / "sparse").mkdir(parents=True)
         begun = time.perf_counter()
-        extra = _finish(run, captures, [_triangulate_known(database, run, captures, known, num_threads, seed)],
+        extra = _finish(run, captures, [_triangulate_known(database, run, captures, known, num_threads, seed, sigma)],
                         known, "known-poses", dense, num_threads, dense_stride)
+        extra["refinement"] = _refinement_record(sigma)
         extra["seconds"] = time.perf_counter() - begun
         write_json_atomic(known / "recon.json", extra)
         result["known_poses"] = {"points": extra["points"], "dir": "known-poses"}
@@ -165,9 +174,38 @@ def _incremental(database: Path, run: Run, out: Path, num_threads: int, seed: in
     return [model for _, model in ranked if model.num_reg_images() >= 2]
 
 
+def recorded_sigma(run: Run) -> float:
+    """σ (m) of the run's recorded positions: its `pose_noise.position_m` (0 when the run
+    records none: the poses are taken as exact)."""
+    noise = run.meta.get("pose_noise") or {}
+    try:
+        return max(float(noise.get("position_m", 0.0)), 0.0)
+    except (TypeError, ValueError):
+        raise InputError(str(run.root / "run.json"), "pose_noise.position_m", "expected metres") from None
+
+
+def recorded_heading_deg(run: Run) -> float:
+    """σ (°) of the run's recorded headings: its `pose_noise.heading_deg`, else 0."""
+    noise = run.meta.get("pose_noise") or {}
+    try:
+        return max(float(noise.get("heading_deg", 0.0)), 0.0)
+    except (TypeError, ValueError):
+        raise InputError(str(run.root / "run.json"), "pose_noise.heading_deg", "expected degrees") from None
+
+
+def _refinement_record(sigma: float) -> dict[str, Any]:
+    if sigma > 0:
+        return {"refined": True, "prior_sigma_m": sigma,
+                "how": "bundle adjustment of poses and points from the recorded poses, the recorded positions "
+                       "held as priors of this σ (intrinsics fixed), after triangulation and again after "
+                       "re-triangulating from the refined poses"}
+    return {"refined": False, "prior_sigma_m": 0.0, "how": "the recorded poses are used as they are (σ 0)"}
+
+
 def _triangulate_known(database: Path, run: Run, captures: list[Capture], out: Path,
-                       num_threads: int, seed: int) -> Any:
-    """A reconstruction with the recorded poses (site frame), then COLMAP point triangulation."""
+                       num_threads: int, seed: int, sigma: float = 0.0) -> Any:
+    """A reconstruction with the recorded poses (site frame), then COLMAP point triangulation;
+    with `sigma` > 0 the poses are refined by bundle adjustment (`_refine`)."""
     import pycolmap
 
     db = pycolmap.Database.open(str(database))
@@ -187,10 +225,74 @@ def _triangulate_known(database: Path, run: Run, captures: list[Capture], out: P
             pycolmap.Rotation3d(world_from_cam.T), -world_from_cam.T @ capture.center))
     work = out / "triangulation"
     work.mkdir()
-    model = pycolmap.triangulate_points(rec, database, run.root, work, clear_points=True,
-                                        options=_pipeline_options(num_threads, seed))
+    options = _pipeline_options(num_threads, seed)
+    model = pycolmap.triangulate_points(rec, database, run.root, work, clear_points=True, options=options)
+    if sigma > 0:
+        heading = recorded_heading_deg(run)
+        _refine(model, by_name, sigma, num_threads, heading)
+        # Tracks the noisy poses split or lost join again under the refined ones.
+        model = pycolmap.triangulate_points(model, database, run.root, work, clear_points=True, options=options)
+        _refine(model, by_name, sigma, num_threads, heading)
     shutil.rmtree(work, ignore_errors=True)
     return model
+
+
+def position_priors(model: Any, by_name: dict[str, Capture], sigma: float) -> list[Any]:
+    """One pycolmap position prior per image of `model`: its recorded centre, covariance σ²·I."""
+    import pycolmap
+
+    priors = []
+    for image in model.images.values():
+        corr = pycolmap.data_t(pycolmap.sensor_t(pycolmap.SensorType.CAMERA, image.camera_id), image.image_id)
+        priors.append(pycolmap.PosePrior(corr_data_id=corr, position=by_name[image.name].center,
+                                         position_covariance=np.eye(3) * sigma**2,
+                                         coordinate_system=pycolmap.PosePriorCoordinateSystem.CARTESIAN))
+    return priors
+
+
+def record_axes_weight(centers: np.ndarray, sigma_m: float, heading_deg: float) -> float:
+    """How much more the recorded camera axes are trusted than the directions of the recorded
+    centres from their mean, for `align_poses`: the ratio of their angular variances,
+    (σ_position / spread)² / σ_heading² (clipped to 10⁻³…10³; a heading known exactly, 10³)."""
+    spread = float(np.sqrt(np.mean(np.sum((centers - centers.mean(axis=0)) ** 2, axis=1))))
+    if spread <= 0:
+        return 1.0
+    if heading_deg <= 0:
+        return 1e3
+    return float(np.clip((sigma_m / spread) ** 2 / np.radians(heading_deg) ** 2, 1e-3, 1e3))
+
+
+def _refine(model: Any, by_name: dict[str, Capture], sigma: float, num_threads: int,
+            heading_deg: float = 0.0) -> None:
+    """Bundle-adjust poses and points of `model` in place, each camera's recorded position a
+    prior of σ `sigma` (which also holds the model in the site frame); intrinsics fixed."""
+    import pycolmap
+
+    options = pycolmap.BundleAdjustmentOptions()
+    options.refine_focal_length = False
+    options.refine_principal_point = False
+    options.refine_extra_params = False
+    options.ceres.solver_options.num_threads = num_threads
+    config = pycolmap.BundleAdjustmentConfig()
+    for image_id in model.images:
+        if model.images[image_id].has_pose:
+            config.add_image(image_id)
+    for camera_id in model.cameras:
+        config.set_constant_cam_intrinsics(camera_id)
+    prior_options = pycolmap.PosePriorBundleAdjustmentOptions()
+    adjuster = pycolmap.create_pose_prior_bundle_adjuster(options, prior_options, config,
+                                                          position_priors(model, by_name, sigma), model)
+    adjuster.solve()
+    # Position priors alone leave the roll about a nearly straight drive free (the adjuster
+    # aligns to them first): the recorded orientations pin it, as in `align_poses`, each
+    # weighted by how well the rover knows it.
+    poses = camera_poses(model)
+    names = sorted(poses)
+    record_c = np.array([by_name[n].center for n in names])
+    sim = align_poses(np.array([poses[n][0] for n in names]), np.array([poses[n][1] for n in names]),
+                      record_c, np.array([by_name[n].rotation for n in names]),
+                      axes_weight=record_axes_weight(record_c, sigma, heading_deg))
+    model.transform(pycolmap.Sim3d(sim.scale, pycolmap.Rotation3d(sim.rotation), sim.translation))
 
 
 def camera_poses(model: Any) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -221,6 +323,8 @@ class Component:
     sim: Similarity
     inliers: np.ndarray
     left_out: str | None
+    true_c: np.ndarray
+    true_r: np.ndarray
 
 
 def _component(model: Any, by_name: dict[str, Capture], route: str) -> Component:
@@ -241,7 +345,9 @@ def _component(model: Any, by_name: dict[str, Capture], route: str) -> Component
         sim, inliers = align_poses_robust(src_c, src_r, tgt_c, tgt_r)
         if float(np.ptp(tgt_c, axis=0).max()) < 1e-6:
             left_out = "its images were all recorded at one place: no baseline gives the model a scale"
-    return Component(model, names, src_c, src_r, tgt_c, tgt_r, sim, inliers, left_out)
+    true_c = np.array([by_name[n].truth[0] for n in names]).reshape(-1, 3)
+    true_r = np.array([by_name[n].truth[1] for n in names]).reshape(-1, 3, 3)
+    return Component(model, names, src_c, src_r, tgt_c, tgt_r, sim, inliers, left_out, true_c, true_r)
 
 
 def _finish(run: Run, captures: list[Capture], models: list[Any], out: Path, route: str, dense: bool,
@@ -302,13 +408,32 @@ def _finish(run: Run, captures: list[Capture], models: list[Any], out: Path, rou
         "components": len(parts), "models": records, "points": int(len(points)),
         "sparse_points": int(len(sparse_xyz)), "dense_pairs": pairs, "dense_seconds": dense_s,
         "images": sorted(images, key=lambda im: im["image"]), "alignment": records[0]["alignment"],
+        "pose_error_vs_truth": truth_errors(parts),
     }
 
 
 def _image_records(k: int, part: Component) -> list[dict[str, Any]]:
+    """Per image: errors against the recorded pose and against the true one (the same when
+    the run logs no true pose)."""
     pos, ang = pose_errors(part.sim, part.src_c, part.src_r, part.tgt_c, part.tgt_r)
+    true_pos, true_ang = pose_errors(part.sim, part.src_c, part.src_r, part.true_c, part.true_r)
     return [{"image": n, "component": k, "position_error_m": float(p), "orientation_error_deg": float(a),
-             "inlier": bool(i)} for n, p, a, i in zip(part.names, pos, ang, part.inliers)]
+             "true_position_error_m": float(tp), "true_orientation_error_deg": float(ta), "inlier": bool(i)}
+            for n, p, a, tp, ta, i in zip(part.names, pos, ang, true_pos, true_ang, part.inliers)]
+
+
+def truth_errors(parts: list[Component]) -> dict[str, float]:
+    """RMS position (m) and orientation (°) errors against the true poses, of the rover's
+    record and of the model (aligned), over every registered image."""
+    identity = Similarity(1.0, np.eye(3), np.zeros(3))
+    rec = [pose_errors(identity, p.tgt_c, p.tgt_r, p.true_c, p.true_r) for p in parts]
+    mod = [pose_errors(p.sim, p.src_c, p.src_r, p.true_c, p.true_r) for p in parts]
+
+    def rms(errors: list[tuple[np.ndarray, np.ndarray]], i: int) -> float:
+        return float(np.sqrt(np.mean(np.concatenate([e[i] for e in errors]) ** 2)))
+
+    return {"recorded_rms_m": rms(rec, 0), "recorded_rms_deg": rms(rec, 1),
+            "model_rms_m": rms(mod, 0), "model_rms_deg": rms(mod, 1)}
 
 
 def _component_record(k: int, part: Component, sparse_points: int) -> dict[str, Any]:

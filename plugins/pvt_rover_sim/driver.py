@@ -21,6 +21,7 @@ from pvt_app.errors import InputError
 from pvt_app.optwind.contract import Option
 from pvt_app.rover.camera import look_at
 from pvt_app.rover.contract import RENDER_VIEW, TRUTH_MESH
+from pvt_app.rover.localisation import recorded_pose
 from pvt_app.rover.types import (
     Arrival,
     Capture,
@@ -159,6 +160,7 @@ class SimDriver:
             "truth_spec": None if spec is None else spec.__dict__,
             "truth_triangles": self.truth.n_triangles, "truth_stats": self.truth.stats,
             "sun_at": "exact capture time (the site's sun model)",
+            "pose_noise": self.mission.world.site.rover.pose_noise.model_dump(mode="json"),
             "render": {"workers": self.workers, "on": "task runner" if self.workers > 1 else "this process",
                        **self.shading.__dict__},
         }
@@ -203,7 +205,13 @@ class SimDriver:
             image = self.renderer.render(self.mission.camera, np.array(view.camera_center), r, sun,
                                          self._noise_seed(view)).image
         self.images += 1
-        return Capture(view.stop, view.position, view.face, t, vec3(view.camera_center), mat3(r), image, vec3(sun))
+        noise = self.mission.world.site.rover.pose_noise
+        if noise.zero:
+            return Capture(view.stop, view.position, view.face, t, vec3(view.camera_center), mat3(r), image, vec3(sun))
+        center, rotation = recorded_pose(np.array(view.camera_center), r, noise.position_m, noise.heading_deg,
+                                         self.mission.seed, view.stop)
+        return Capture(view.stop, view.position, view.face, t, vec3(center), mat3(rotation), image, vec3(sun),
+                       vec3(view.camera_center), mat3(r))
 
     def _noise_seed(self, view: View) -> int:
         return int(np.random.SeedSequence([self.mission.seed, view.stop, view.face]).generate_state(1)[0])

@@ -40,6 +40,13 @@ def reconstruction_text(result: dict[str, Any], out_dir: str) -> str:
         worst = max(result["images"], key=lambda im: im["position_error_m"])
         lines.append(f"worst image {worst['image']}: {worst['position_error_m']:.3f} m, "
                      f"{worst['orientation_error_deg']:.2f}°")
+    refinement = result.get("refinement")
+    if refinement and refinement["refined"]:
+        lines.append(f"recorded poses refined by bundle adjustment (position priors σ {refinement['prior_sigma_m']} m)")
+    truth = result.get("pose_error_vs_truth")
+    if truth and truth["recorded_rms_m"] > 0:
+        lines.append(f"pose error against the true poses: recorded {truth['recorded_rms_m']:.3f} m / "
+                     f"{truth['recorded_rms_deg']:.2f}°, model {truth['model_rms_m']:.3f} m / {truth['model_rms_deg']:.2f}°")
     if result.get("problem"):
         lines.append(f"no model: {result['problem']}")
     pairs = result.get("dense_pairs", [])
@@ -52,13 +59,18 @@ def reconstruction_text(result: dict[str, Any], out_dir: str) -> str:
     return "\n".join(lines)
 
 
+def reconstruct_extras(args: argparse.Namespace) -> dict[str, Any]:
+    """Options passed on only when given, so a reconstructor without them still works."""
+    return {} if args.pose_sigma is None else {"pose_sigma_m": args.pose_sigma}
+
+
 def cmd_reconstruct(args: argparse.Namespace) -> int:
     out = args.output or str(Path(args.run) / "model")
     try:
         result = run_reconstructor(args.reconstructor, args.run, out, route=args.route,
                                    num_threads=args.threads, seed=args.seed, max_features=args.max_features,
                                    dense=args.dense, dense_stride=args.dense_stride,
-                                   wide_baseline=args.wide_baseline)
+                                   wide_baseline=args.wide_baseline, **reconstruct_extras(args))
     except ReconstructionError as exc:
         print(f"pvt: reconstruction failed: {exc}", file=sys.stderr)
         return 1
@@ -110,7 +122,12 @@ def add_commands(commands: CommandRegister) -> None:
     sp.add_argument("run", help="a run directory written by `pvt simulate`")
     sp.add_argument("-o", "--output", help="model directory (default RUN/model); replaced if it exists")
     sp.add_argument("--route", choices=("sfm", "known-poses"), default="sfm",
-                    help="sfm: incremental mapping aligned to the rover poses; known-poses: triangulate from them")
+                    help="sfm: incremental mapping, each model aligned to the rover poses; known-poses: triangulate "
+                         "from the rover's recorded poses and, when they are uncertain, refine them by bundle "
+                         "adjustment")
+    sp.add_argument("--pose-sigma", type=float, metavar="M",
+                    help="known-poses: σ (m) of the recorded positions, held as priors while the poses are refined "
+                         "(default: the run's pose_noise.position_m; 0: use the recorded poses as they are)")
     sp.add_argument("--reconstructor", default="colmap", help="reconstructor plugin (default colmap)")
     sp.add_argument("--max-features", type=int, default=4096, help="SIFT features per image (default 4096)")
     sp.add_argument("--threads", type=int, default=2, help="threads (default 2, for reproducibility)")

@@ -41,13 +41,15 @@ def _project_to_rotation(h: np.ndarray) -> np.ndarray:
 def align_poses(
     src_centers: np.ndarray, src_rotations: np.ndarray,
     tgt_centers: np.ndarray, tgt_rotations: np.ndarray,
-    weights: np.ndarray | None = None,
+    weights: np.ndarray | None = None, axes_weight: float = 1.0,
 ) -> Similarity:
     """Similarity taking source cameras onto target cameras.
 
     `*_centers` [N, 3] camera centres; `*_rotations` [N, 3, 3] camera-to-world rotations.
     N ≥ 1; with one camera the scale is taken as 1. `weights` [N] (default all 1) weight
-    each camera in both the scale and the rotation.
+    each camera in both the scale and the rotation. `axes_weight`: the camera axes' weight
+    in the rotation against the centres' (1: equal; more when the target orientations are
+    known better than the centres' directions, e.g. a rover's record).
     """
     cs, ct = np.asarray(src_centers, float), np.asarray(tgt_centers, float)
     rs, rt = np.asarray(src_rotations, float), np.asarray(tgt_rotations, float)
@@ -59,7 +61,7 @@ def align_poses(
     spread_t = np.sqrt(w @ (dt**2).sum(axis=1))
     scale = spread_t / spread_s if spread_s > 1e-12 and spread_t > 1e-12 else 1.0
     h = np.einsum("n,ni,nj->ij", w, dt / max(spread_t, 1e-12), ds / max(spread_s, 1e-12))
-    h += np.einsum("n,nij,nkj->ik", w, rt, rs)  # Σ w R_t R_sᵀ: the axes as point pairs
+    h += axes_weight * np.einsum("n,nij,nkj->ik", w, rt, rs)  # Σ w R_t R_sᵀ: the axes as point pairs
     rotation = _project_to_rotation(h)
     return Similarity(float(scale), rotation, mt - scale * rotation @ ms)
 

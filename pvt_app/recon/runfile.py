@@ -22,7 +22,9 @@ class Capture:
     """One picture: image path relative to the run, stop index, face aimed at, camera
     centre [3] (site m) and camera-to-world rotation [3, 3] (camera x right, y down, z
     forward, as COLMAP), mission time (s), and the unit vector toward the sun [3] when the
-    log records it."""
+    log records it. `center` and `rotation` are the pose the rover recorded; a simulated
+    rover with localisation error also logs the true one (`true_center`, `true_rotation`;
+    else they are the recorded pose)."""
 
     image: str
     stop: int
@@ -31,6 +33,15 @@ class Capture:
     rotation: np.ndarray
     t_s: float
     sun: np.ndarray | None = None
+    true_center: np.ndarray | None = None
+    true_rotation: np.ndarray | None = None
+
+    @property
+    def truth(self) -> tuple[np.ndarray, np.ndarray]:
+        """The true pose (centre, rotation): the logged one, else the recorded one."""
+        if self.true_center is None or self.true_rotation is None:
+            return self.center, self.rotation
+        return self.true_center, self.true_rotation
 
 
 @dataclass(frozen=True)
@@ -94,7 +105,15 @@ def _capture(root: Path, event: dict[str, Any]) -> Capture:
         return Capture(str(event["image"]), int(event.get("stop", -1)), int(event.get("face", -1)),
                        np.asarray(event["center"], float).reshape(3),
                        np.asarray(event["R_cam_to_world"], float).reshape(3, 3), float(event.get("t_s", 0.0)),
-                       None if event.get("sun") is None else np.asarray(event["sun"], float).reshape(3))
+                       None if event.get("sun") is None else np.asarray(event["sun"], float).reshape(3),
+                       *_true_pose(event))
     except (KeyError, ValueError, TypeError) as exc:
         raise InputError(str(root / "capture.jsonl"), f"stop {event.get('stop')}", "a capture needs image, "
                          f"center [3] and R_cam_to_world [3×3] ({exc!r})") from None
+
+
+def _true_pose(event: dict[str, Any]) -> tuple[np.ndarray | None, np.ndarray | None]:
+    if event.get("true_center") is None or event.get("true_R_cam_to_world") is None:
+        return None, None
+    return (np.asarray(event["true_center"], float).reshape(3),
+            np.asarray(event["true_R_cam_to_world"], float).reshape(3, 3))

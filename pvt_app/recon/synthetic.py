@@ -103,11 +103,16 @@ def camera_path(n_images: int, distance_m: float = 5.0, groups: int = 1) -> list
 
 def write_synthetic_run(out: str | Path, n_images: int = 6, size: tuple[int, int] = (480, 360),
                         distance_m: float = 5.0, seed: int = 0, fault_after: int | None = None,
-                        groups: int = 1) -> Path:
+                        groups: int = 1, pose_noise: tuple[float, float] = (0.0, 0.0)) -> Path:
     """Write a `pvt-run/1` directory of `n_images` views of the relief wall from the cameras
     of `camera_path` (`groups` 2: two sets of pictures no picture links); with
-    `fault_after=k` the run stops with a fault event after k images. Returns the directory."""
+    `fault_after=k` the run stops with a fault event after k images. `pose_noise` (σ
+    position m, σ heading °): the log records poses with that localisation error (each
+    picture its own stop, seeded by `seed`) and the true ones beside them. Returns the
+    directory."""
     from PIL import Image
+
+    from pvt_app.rover.localisation import recorded_pose
 
     out = Path(out)
     (out / "images").mkdir(parents=True, exist_ok=True)
@@ -120,14 +125,17 @@ def write_synthetic_run(out: str | Path, n_images: int = 6, size: tuple[int, int
     for k, (center, rotation) in enumerate(camera_path(n_images, distance_m, groups)[:count]):
         name = f"images/s{k:03d}_f000.png"
         Image.fromarray(render(mesh, center, rotation, size, f_px, sun, seed)).save(out / name)
+        record_c, record_r = recorded_pose(center, rotation, *pose_noise, seed, k)
+        true = {} if pose_noise == (0.0, 0.0) else {"true_center": center.tolist(),
+                                                    "true_R_cam_to_world": rotation.tolist()}
         lines.append({"event": "capture", "stop": k, "position": k, "face": 0, "image": name, "t_s": 60.0 * k,
-                      "sun": sun.tolist(), "center": center.tolist(), "R_cam_to_world": rotation.tolist()})
+                      "sun": sun.tolist(), "center": record_c.tolist(), "R_cam_to_world": record_r.tolist(), **true})
     if fault_after is not None:
         lines.append({"event": "fault", "stop": count, "t_s": 60.0 * count, "fault": "synthetic fault"})
     write_text_atomic(out / "capture.jsonl", "".join(json.dumps(e) + "\n" for e in lines))
     write_json_atomic(out / "run.json", {
         "format": "pvt-run/1", "site": None, "plan": None, "instance_hash": None, "driver": "synthetic",
-        "seed": seed, "camera": {"model": "PINHOLE", "width": w, "height": h, "fx": f_px, "fy": f_px,
+        "seed": seed, "pose_noise": {"position_m": pose_noise[0], "heading_deg": pose_noise[1]}, "camera": {"model": "PINHOLE", "width": w, "height": h, "fx": f_px, "fy": f_px,
                                  "cx": w / 2, "cy": h / 2},
         "truth": "truth.ply", "status": "complete" if fault_after is None else "fault",
         "fault": None if fault_after is None else "synthetic fault", "images": count})

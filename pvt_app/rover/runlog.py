@@ -2,7 +2,9 @@
 
 ```
 run.json          the run's description and outcome (rewritten atomically)
-capture.jsonl     one JSON event per line, appended and flushed as things happen
+capture.jsonl     one JSON event per line, appended and flushed as things happen; a
+                  capture's `center` / `R_cam_to_world` are the pose the rover recorded, and
+                  `true_center` / `true_R_cam_to_world` the true one when they differ
 images/*.png      the pictures (8-bit, written atomically)
 truth.ply         the truth mesh, site metres (simulated runs)
 poses/cameras.txt, poses/images.txt, poses/points3D.txt
@@ -45,6 +47,21 @@ def png_bytes(pixels: np.ndarray) -> bytes:
     buffer = BytesIO()
     Image.fromarray(pixels).save(buffer, format="PNG")
     return buffer.getvalue()
+
+
+def true_pose(cap: Capture) -> tuple[Any, Any]:
+    """The pose a picture was taken from: the true one when the driver gives it, else the
+    recorded one (a rover without localisation error, or a real one)."""
+    if cap.true_center is None or cap.true_r_cam_to_world is None:
+        return cap.center, cap.r_cam_to_world
+    return cap.true_center, cap.true_r_cam_to_world
+
+
+def _true_pose(cap: Capture) -> dict[str, Any]:
+    """The log line's `true_center` / `true_R_cam_to_world`, when the driver gives them."""
+    if cap.true_center is None or cap.true_r_cam_to_world is None:
+        return {}
+    return {"true_center": list(cap.true_center), "true_R_cam_to_world": [list(r) for r in cap.true_r_cam_to_world]}
 
 
 def colmap_pose(center: Any, r_cam_to_world: Any) -> tuple[tuple[float, float, float, float], np.ndarray]:
@@ -100,7 +117,8 @@ class RunLogWriter:
             if not (self.dir / "images" / name).is_file():
                 continue  # logged but its file is gone: take it again
             self.names.add(name)
-            self.poses.append((name, *colmap_pose(cap["center"], cap["R_cam_to_world"])))
+            self.poses.append((name, *colmap_pose(cap.get("true_center", cap["center"]),
+                                                  cap.get("true_R_cam_to_world", cap["R_cam_to_world"]))))
             key = (int(cap["stop"]), int(cap["face"]))
             self._done[key] = self._done.get(key, 0) + 1
 
@@ -141,9 +159,9 @@ class RunLogWriter:
             "event": "capture", "stop": cap.stop, "position": cap.position, "face": cap.face,
             "image": f"images/{name}", "t_s": cap.t_s, "utc": utc,
             "sun": None if cap.sun is None else list(cap.sun), "center": list(cap.center),
-            "R_cam_to_world": [list(row) for row in cap.r_cam_to_world],
+            "R_cam_to_world": [list(row) for row in cap.r_cam_to_world], **_true_pose(cap),
         })
-        q, t = colmap_pose(cap.center, cap.r_cam_to_world)
+        q, t = colmap_pose(*true_pose(cap))
         self.poses.append((name, q, t))
         self._write_poses()
         self.meta["images"] = len(self.poses)

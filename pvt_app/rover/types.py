@@ -79,7 +79,9 @@ class Capture:
     """A picture and the pose it was taken from. `pixels`: uint8 [H, W] (grey) or [H, W, 3];
     `center` the camera centre and `r_cam_to_world` its rotation (columns are the camera's
     x, y, z axes in the site frame); `sun` the unit sun vector at `t_s` when the driver
-    knows it (None for a real rover without an ephemeris)."""
+    knows it (None for a real rover without an ephemeris). `center` and `r_cam_to_world`
+    are the pose the rover *recorded*; a simulated rover with localisation error also gives
+    the true pose the picture was rendered from (`true_center`, `true_r_cam_to_world`)."""
 
     stop: int
     position: int
@@ -89,6 +91,8 @@ class Capture:
     r_cam_to_world: Mat3
     pixels: np.ndarray = field(repr=False)
     sun: Vec3 | None = None
+    true_center: Vec3 | None = None
+    true_r_cam_to_world: Mat3 | None = None
 
     def __post_init__(self) -> None:
         if self.pixels.dtype != np.uint8 or self.pixels.ndim not in (2, 3):

@@ -139,6 +139,18 @@ Positions = Annotated[
 ]
 
 
+class PoseNoise(_Strict):
+    """The rover's localisation error: how far the pose it records for a picture is from the
+    true one. Drawn once per stop (the rover does not move between its pictures there)."""
+
+    position_m: NonNeg = Field(0.0, description="σ of the recorded camera position, per axis (m)")
+    heading_deg: NonNeg = Field(0.0, description="σ of the recorded heading, about the vertical (degrees)")
+
+    @property
+    def zero(self) -> bool:
+        return self.position_m == 0.0 and self.heading_deg == 0.0
+
+
 class Rover(_Strict):
     speed_mps: Positive
     division_distance_m: Positive | None = None
@@ -156,6 +168,9 @@ class Rover(_Strict):
     )
     keep_out: list[Annotated[list[tuple[float, float]], Field(min_length=3)]] | None = Field(
         None, description="polygons [[x, y], ...] in site metres that paths must not enter"
+    )
+    pose_noise: PoseNoise = Field(
+        PoseNoise(position_m=0.0, heading_deg=0.0), description="localisation error of the poses the rover records (default none)"
     )
 
 
