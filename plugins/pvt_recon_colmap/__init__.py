@@ -13,7 +13,7 @@ from typing import Any
 from pvt_app.hookspecs import Register, hookimpl
 from pvt_app.recon.contract import ReconstructorPlugin
 
-ROUTES = ("sfm", "known-poses")
+ROUTES = ("sfm", "sfm-priors", "known-poses")
 
 
 class ColmapReconstructor:

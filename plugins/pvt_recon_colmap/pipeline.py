@@ -28,6 +28,7 @@ from pvt_app.recon.runfile import Capture, Run, load_run
 
 PATCHMATCH_NOTE = ("COLMAP's dense PatchMatch stereo needs a CUDA build, which the CPU pycolmap wheel is not; "
                    "the dense points here come from OpenCV semi-global matching of posed image pairs instead")
+ROUTES = ("sfm", "sfm-priors", "known-poses")
 SPARSE_NOTE = ("dense PatchMatch stereo needs a CUDA build of COLMAP; the CPU pycolmap wheel has none, and the "
                "dense step was off, so this model is the sparse (or known-pose triangulated) point cloud")
 
@@ -38,7 +39,9 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
                     also_known_poses: bool = False, dense: bool = True, dense_stride: int = 1,
                     wide_baseline: bool = False, pose_sigma_m: float | None = None) -> dict[str, Any]:
     """Reconstruct the captures of a run (all, or those whose image names are in `images`);
-    `route` is `sfm` (incremental mapping, then alignment to the rover poses) or
+    `route` is `sfm` (incremental mapping, then alignment to the rover poses), `sfm-priors`
+    (incremental mapping with the recorded positions as pose priors, σ `pose_sigma_m` or the
+    run's, so every model is mapped in the site frame at the rover's metric scale) or
     `known-poses` (triangulation from the recorded poses, then — when they are uncertain —
     bundle adjustment of poses and points from there, the recorded positions held as priors
     of σ `pose_sigma_m`: by default the run's `pose_noise.position_m`; 0 keeps the recorded
@@ -56,8 +59,8 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
         # mapper made no model) says what `registered_images` and `status` say anyway.
         pycolmap.logging.minloglevel = 3
 
-    if route not in ("sfm", "known-poses"):
-        raise InputError("--route", None, f"expected sfm or known-poses, got {route!r}")
+    if route not in ROUTES:
+        raise InputError(None, "--route", f"expected one of {', '.join(ROUTES)}, got {route!r}")
     if dense_stride < 1:
         raise InputError(None, "--dense-stride", f"expected a whole number of pixels >= 1, got {dense_stride}")
     if pose_sigma_m is not None and not pose_sigma_m >= 0:
@@ -75,11 +78,20 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
     _extract_and_match(run, captures, database, num_threads, max_image_size, max_features, wide_baseline)
     if route == "sfm":
         models = _incremental(database, run, out, num_threads, seed)
+    elif route == "sfm-priors":
+        sigma = prior_sigma(captures, sigma)
+        write_position_priors(database, {c.image: c for c in captures}, sigma)
+        models = _incremental(database, run, out, num_threads, seed, priors=True)
     else:
         models = [_triangulate_known(database, run, captures, out, num_threads, seed, sigma)]
     result = _finish(run, captures, models, out, route, dense, num_threads, dense_stride)
     if route == "known-poses":
         result["refinement"] = _refinement_record(sigma)
+    if route == "sfm-priors":
+        result["priors"] = {"prior_sigma_m": sigma, "how": "the recorded camera positions as pycolmap pose "
+                            "priors (use_prior_position): the mapper's bundle adjustments hold each model to them "
+                            "and it aligns every model of 3 or more images to them; each model is then aligned "
+                            "to the recorded poses (centres and orientations) as on the sfm route"}
     result.update({"seconds": time.perf_counter() - started, "max_features": max_features,
                    "wide_baseline": wide_baseline,
                    "num_threads": num_threads, "seed": seed})
@@ -162,13 +174,17 @@ def _pipeline_options(num_threads: int, seed: int) -> Any:
     return opts
 
 
-def _incremental(database: Path, run: Run, out: Path, num_threads: int, seed: int) -> list[Any]:
-    """The mapper's models with at least two registered images, largest first."""
+def _incremental(database: Path, run: Run, out: Path, num_threads: int, seed: int,
+                 priors: bool = False) -> list[Any]:
+    """The mapper's models with at least two registered images, largest first; `priors`:
+    with the database's pose priors (`write_position_priors`)."""
     import pycolmap
 
     work = out / "mapper"
     work.mkdir()
-    models = pycolmap.incremental_mapping(database, run.root, work, options=_pipeline_options(num_threads, seed))
+    options = _pipeline_options(num_threads, seed)
+    options.use_prior_position = priors
+    models = pycolmap.incremental_mapping(database, run.root, work, options=options)
     shutil.rmtree(work, ignore_errors=True)
     ranked = sorted(models.items(), key=lambda kv: (-kv[1].num_reg_images(), -kv[1].num_points3D(), kv[0]))
     return [model for _, model in ranked if model.num_reg_images() >= 2]
@@ -237,17 +253,40 @@ def _triangulate_known(database: Path, run: Run, captures: list[Capture], out: P
     return model
 
 
-def position_priors(model: Any, by_name: dict[str, Capture], sigma: float) -> list[Any]:
-    """One pycolmap position prior per image of `model`: its recorded centre, covariance σ²·I."""
+def prior_sigma(captures: list[Capture], sigma: float) -> float:
+    """σ (m) of the position priors: `sigma`, or for a record taken as exact (σ 0) 1 % of the
+    recorded centres' spread — tight, but in the run's own scale (a pose prior needs σ > 0)."""
+    if sigma > 0:
+        return sigma
+    centers = np.array([c.center for c in captures])
+    spread = float(np.sqrt(np.mean(np.sum((centers - centers.mean(axis=0)) ** 2, axis=1))))
+    return 0.01 * spread if spread > 0 else 1e-3
+
+
+def write_position_priors(database: Path, by_name: dict[str, Capture], sigma: float) -> None:
+    """Store each image's recorded centre in the database as a pose prior, covariance σ²·I."""
     import pycolmap
 
-    priors = []
-    for image in model.images.values():
-        corr = pycolmap.data_t(pycolmap.sensor_t(pycolmap.SensorType.CAMERA, image.camera_id), image.image_id)
-        priors.append(pycolmap.PosePrior(corr_data_id=corr, position=by_name[image.name].center,
-                                         position_covariance=np.eye(3) * sigma**2,
-                                         coordinate_system=pycolmap.PosePriorCoordinateSystem.CARTESIAN))
-    return priors
+    db = pycolmap.Database.open(str(database))
+    try:
+        for image in db.read_all_images():
+            db.write_pose_prior(_prior(image, by_name[image.name].center, sigma))
+    finally:
+        db.close()
+
+
+def _prior(image: Any, center: np.ndarray, sigma: float) -> Any:
+    import pycolmap
+
+    corr = pycolmap.data_t(pycolmap.sensor_t(pycolmap.SensorType.CAMERA, image.camera_id), image.image_id)
+    return pycolmap.PosePrior(corr_data_id=corr, position=np.asarray(center, float),
+                              position_covariance=np.eye(3) * sigma**2,
+                              coordinate_system=pycolmap.PosePriorCoordinateSystem.CARTESIAN)
+
+
+def position_priors(model: Any, by_name: dict[str, Capture], sigma: float) -> list[Any]:
+    """One pycolmap position prior per image of `model`: its recorded centre, covariance σ²·I."""
+    return [_prior(image, by_name[image.name].center, sigma) for image in model.images.values()]
 
 
 def record_axes_weight(centers: np.ndarray, sigma_m: float, heading_deg: float) -> float:

@@ -121,13 +121,15 @@ def add_commands(commands: CommandRegister) -> None:
     sp = commands.add("reconstruct", cmd_reconstruct, "build a 3D model from a rover run (pycolmap), in the site frame")
     sp.add_argument("run", help="a run directory written by `pvt simulate`")
     sp.add_argument("-o", "--output", help="model directory (default RUN/model); replaced if it exists")
-    sp.add_argument("--route", choices=("sfm", "known-poses"), default="sfm",
-                    help="sfm: incremental mapping, each model aligned to the rover poses; known-poses: triangulate "
-                         "from the rover's recorded poses and, when they are uncertain, refine them by bundle "
-                         "adjustment")
+    sp.add_argument("--route", choices=("sfm", "sfm-priors", "known-poses"), default="sfm",
+                    help="sfm: incremental mapping, each model aligned to the rover poses; sfm-priors: the same "
+                         "with the recorded positions as pose priors of the mapper (site frame, metric scale); "
+                         "known-poses: triangulate from the rover's recorded poses and, when they are uncertain, "
+                         "refine them by bundle adjustment")
     sp.add_argument("--pose-sigma", type=float, metavar="M",
-                    help="known-poses: σ (m) of the recorded positions, held as priors while the poses are refined "
-                         "(default: the run's pose_noise.position_m; 0: use the recorded poses as they are)")
+                    help="σ (m) of the recorded positions, held as priors (known-poses: while the poses are "
+                         "refined, 0 uses them as they are; sfm-priors: by the mapper). Default: the run's "
+                         "pose_noise.position_m (sfm-priors: 1%% of the positions' spread when that is 0)")
     sp.add_argument("--reconstructor", default="colmap", help="reconstructor plugin (default colmap)")
     sp.add_argument("--max-features", type=int, default=4096, help="SIFT features per image (default 4096)")
     sp.add_argument("--threads", type=int, default=2, help="threads (default 2, for reproducibility)")

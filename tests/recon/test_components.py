@@ -59,3 +59,26 @@ def test_the_model_is_the_union_of_the_aligned_components(recon, two_groups):
     for sub in ("sparse", "sparse/1"):
         assert (two_groups / "model" / sub / "images.bin").is_file()
     assert json.loads((two_groups / "model" / "recon.json").read_text())["components"] == 2
+
+
+@pytest.fixture(scope="module")
+def three_and_three(tmp_path_factory):
+    return write_synthetic_run(tmp_path_factory.mktemp("groups6") / "run", n_images=6, size=(320, 240), groups=2)
+
+
+def test_with_pose_priors_both_groups_are_mapped_in_the_site_frame_at_metric_scale(three_and_three):
+    """sfm-priors: the mapper holds each model to the recorded positions, so both components
+    come out of it already in the site frame at the rover's scale (the similarity that
+    follows is the identity to 0.1 %, a few centimetres of translation), where plain SfM
+    leaves each at a scale of its own."""
+    plain = reconstruct_run(three_and_three, three_and_three / "sfm", route="sfm", max_features=2048,
+                            num_threads=1, dense=False)
+    priors = reconstruct_run(three_and_three, three_and_three / "priors", route="sfm-priors", max_features=2048,
+                             num_threads=1, dense=False)
+    assert plain["components"] == priors["components"] == 2 and priors["registered_images"] == 6
+    assert all(abs(m["alignment"]["scale"] - 1) > 0.5 for m in plain["models"])
+    for model in priors["models"]:
+        assert abs(model["alignment"]["scale"] - 1) < 1e-3
+        assert np.linalg.norm(model["alignment"]["translation"]) < 0.1
+    assert max(im["position_error_m"] for im in priors["images"]) < 0.005
+    assert priors["priors"]["prior_sigma_m"] > 0
