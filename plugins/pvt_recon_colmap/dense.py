@@ -234,13 +234,14 @@ def fuse(clouds: list[np.ndarray], voxel_m: float) -> np.ndarray:
     return sums / counts[:, None]
 
 
-def densify(images: dict[str, PosedImage], K: np.ndarray, pairs: list[tuple[str, str]],
-            sparse_of: dict[tuple[str, str], np.ndarray], num_threads: int = 2,
-            stride: int = 1) -> tuple[np.ndarray, list[dict[str, object]]]:
-    """Dense points [N, 3] of all `pairs` (image names), fused at the pictures' median pixel
-    footprint, and one record per pair: `images`, `points` or the `skipped` reason.
-    `sparse_of[pair]`: the sparse points both images see (bounds the disparity search)."""
-    clouds, records, footprints = [], [], []
+def pair_clouds(images: dict[str, PosedImage], K: np.ndarray, pairs: list[tuple[str, str]],
+                sparse_of: dict[tuple[str, str], np.ndarray], num_threads: int = 2,
+                stride: int = 1) -> tuple[dict[tuple[str, str], np.ndarray], list[dict[str, object]]]:
+    """Each pair's dense points [N, 3] (pairs with none left out) and one record per pair:
+    `images`, `points` or the `skipped` reason. `sparse_of[pair]`: the sparse points both
+    images see (bounds the disparity search)."""
+    clouds: dict[tuple[str, str], np.ndarray] = {}
+    records: list[dict[str, object]] = []
     for a, b in pairs:
         try:
             cloud = dense_pair(images[a], images[b], K, sparse_of[(a, b)], num_threads, stride)
@@ -249,8 +250,18 @@ def densify(images: dict[str, PosedImage], K: np.ndarray, pairs: list[tuple[str,
             continue
         records.append({"images": [a, b], "points": int(len(cloud))})
         if len(cloud):
-            clouds.append(cloud)
-            footprints.append(float(np.median(np.linalg.norm(cloud - images[a].center, axis=1))) / float(K[0, 0]))
+            clouds[(a, b)] = cloud
+    return clouds, records
+
+
+def densify(images: dict[str, PosedImage], K: np.ndarray, pairs: list[tuple[str, str]],
+            sparse_of: dict[tuple[str, str], np.ndarray], num_threads: int = 2,
+            stride: int = 1) -> tuple[np.ndarray, list[dict[str, object]]]:
+    """Dense points [N, 3] of all `pairs` (image names), fused at the pictures' median pixel
+    footprint, and one record per pair (`pair_clouds`)."""
+    clouds, records = pair_clouds(images, K, pairs, sparse_of, num_threads, stride)
     if not clouds:
         return np.zeros((0, 3)), records
-    return fuse(clouds, float(np.median(footprints))), records
+    footprints = [float(np.median(np.linalg.norm(cloud - images[a].center, axis=1))) / float(K[0, 0])
+                  for (a, _), cloud in clouds.items()]
+    return fuse(list(clouds.values()), float(np.median(footprints))), records

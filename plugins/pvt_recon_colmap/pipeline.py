@@ -29,6 +29,7 @@ from pvt_app.recon.runfile import Capture, Run, load_run
 PATCHMATCH_NOTE = ("COLMAP's dense PatchMatch stereo needs a CUDA build, which the CPU pycolmap wheel is not; "
                    "the dense points here come from OpenCV semi-global matching of posed image pairs instead")
 ROUTES = ("sfm", "sfm-priors", "known-poses")
+FUSIONS = ("pairs", "multi-view")
 SPARSE_NOTE = ("dense PatchMatch stereo needs a CUDA build of COLMAP; the CPU pycolmap wheel has none, and the "
                "dense step was off, so this model is the sparse (or known-pose triangulated) point cloud")
 
@@ -37,7 +38,8 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
                     images: list[str] | None = None, num_threads: int = 2, seed: int = 0,
                     max_image_size: int = -1, max_features: int = 4096, quiet: bool = True,
                     also_known_poses: bool = False, dense: bool = True, dense_stride: int = 1,
-                    wide_baseline: bool = False, pose_sigma_m: float | None = None) -> dict[str, Any]:
+                    wide_baseline: bool = False, pose_sigma_m: float | None = None, dense_fusion: str = "pairs",
+                    min_views: int = 1) -> dict[str, Any]:
     """Reconstruct the captures of a run (all, or those whose image names are in `images`);
     `route` is `sfm` (incremental mapping, then alignment to the rover poses), `sfm-priors`
     (incremental mapping with the recorded positions as pose priors, σ `pose_sigma_m` or the
@@ -49,7 +51,9 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
     per image; `max_image_size`: longest side images are scaled to (−1: as they are).
     `also_known_poses` (with `sfm`): also triangulate the same matches from the recorded
     poses into `out_dir/known-poses/`. `dense`: match posed image pairs densely on the CPU
-    (`pvt_recon_colmap.dense`; every `dense_stride`-th pixel each way). `wide_baseline`:
+    (`pvt_recon_colmap.dense`; every `dense_stride`-th pixel each way), the pairs' clouds
+    merged by voxel (`dense_fusion` `pairs`) or each point kept only when `min_views` other
+    images' depth maps agree (`multi-view`, `pvt_recon_colmap.multiview`). `wide_baseline`:
     affine-shape SIFT with domain-size pooling and guided matching, COLMAP's advice for
     pictures far apart in angle. Returns the `recon.json` dict."""
     import pycolmap
@@ -63,6 +67,11 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
         raise InputError(None, "--route", f"expected one of {', '.join(ROUTES)}, got {route!r}")
     if dense_stride < 1:
         raise InputError(None, "--dense-stride", f"expected a whole number of pixels >= 1, got {dense_stride}")
+    if dense_fusion not in FUSIONS:
+        raise InputError(None, "--dense-fusion", f"expected one of {', '.join(FUSIONS)}, got {dense_fusion!r}")
+    if min_views < 1:
+        raise InputError(None, "--min-views", f"expected a whole number of views >= 1, got {min_views}")
+    dense_options = DenseOptions(dense, dense_stride, dense_fusion, min_views)
     if pose_sigma_m is not None and not pose_sigma_m >= 0:
         raise InputError(None, "--pose-sigma", f"expected metres >= 0, got {pose_sigma_m}")
     started = time.perf_counter()
@@ -84,7 +93,7 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
         models = _incremental(database, run, out, num_threads, seed, priors=True)
     else:
         models = [_triangulate_known(database, run, captures, out, num_threads, seed, sigma)]
-    result = _finish(run, captures, models, out, route, dense, num_threads, dense_stride)
+    result = _finish(run, captures, models, out, route, dense_options, num_threads)
     if route == "known-poses":
         result["refinement"] = _refinement_record(sigma)
     if route == "sfm-priors":
@@ -100,7 +109,7 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
         (known / "sparse").mkdir(parents=True)
         begun = time.perf_counter()
         extra = _finish(run, captures, [_triangulate_known(database, run, captures, known, num_threads, seed, sigma)],
-                        known, "known-poses", dense, num_threads, dense_stride)
+                        known, "known-poses", dense_options, num_threads)
         extra["refinement"] = _refinement_record(sigma)
         extra["seconds"] = time.perf_counter() - begun
         write_json_atomic(known / "recon.json", extra)
@@ -346,6 +355,17 @@ def camera_poses(model: Any) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     return poses
 
 
+@dataclass(frozen=True)
+class DenseOptions:
+    """The dense step: on or off, every `stride`-th pixel, `fusion` `pairs` or `multi-view`
+    with `min_views` other views agreeing."""
+
+    on: bool
+    stride: int = 1
+    fusion: str = "pairs"
+    min_views: int = 1
+
+
 @dataclass
 class Component:
     """One SfM model (a component of the image set) and its alignment to the rover poses:
@@ -389,14 +409,15 @@ def _component(model: Any, by_name: dict[str, Capture], route: str) -> Component
     return Component(model, names, src_c, src_r, tgt_c, tgt_r, sim, inliers, left_out, true_c, true_r)
 
 
-def _finish(run: Run, captures: list[Capture], models: list[Any], out: Path, route: str, dense: bool,
-            num_threads: int, dense_stride: int) -> dict[str, Any]:
+def _finish(run: Run, captures: list[Capture], models: list[Any], out: Path, route: str, dense: DenseOptions,
+            num_threads: int) -> dict[str, Any]:
     import pycolmap
 
     base: dict[str, Any] = {
         "format": "pvt-model/1", "run": str(run.root.resolve()), "site": run.site or None, "route": route,
         "reconstructor": "colmap", "pycolmap": pycolmap.__version__, "input_images": len(captures),
-        "dense": PATCHMATCH_NOTE if dense else SPARSE_NOTE,
+        "dense": PATCHMATCH_NOTE if dense.on else SPARSE_NOTE,
+        "dense_fusion": {"fusion": dense.fusion, "min_views": dense.min_views} if dense.on else None,
     }
     by_name = {c.image: c for c in captures}
     parts = [part for part in (_component(m, by_name, route) for m in models) if len(part.names) >= 2]
@@ -413,6 +434,7 @@ def _finish(run: Run, captures: list[Capture], models: list[Any], out: Path, rou
     pairs: list[dict[str, Any]] = []
     records: list[dict[str, Any]] = []
     dense_s = 0.0
+    fusion_counts = {"candidates": 0, "kept": 0}
     for k, part in enumerate(parts):
         sim = part.sim
         part.model.transform(pycolmap.Sim3d(sim.scale, pycolmap.Rotation3d(sim.rotation), sim.translation))
@@ -425,9 +447,11 @@ def _finish(run: Run, captures: list[Capture], models: list[Any], out: Path, rou
             continue
         sparse.append(xyz)
         colors.append(np.array([pt.color for pt in part.model.points3D.values()]).reshape(-1, 3))
-        if dense:
+        if dense.on:
             begun = time.perf_counter()
-            cloud, done = _dense(run, part.model, num_threads, dense_stride)
+            cloud, done, counts = _dense(run, part.model, num_threads, dense.stride, dense.fusion, dense.min_views)
+            for key in fusion_counts:
+                fusion_counts[key] += counts[key]
             dense_s += time.perf_counter() - begun
             dense_clouds.append(cloud)
             pairs.extend({**pair, "component": k} for pair in done)
@@ -446,6 +470,7 @@ def _finish(run: Run, captures: list[Capture], models: list[Any], out: Path, rou
         **base, "status": status, "problem": problem, "registered_images": len(images),
         "components": len(parts), "models": records, "points": int(len(points)),
         "sparse_points": int(len(sparse_xyz)), "dense_pairs": pairs, "dense_seconds": dense_s,
+        "dense_candidates": fusion_counts["candidates"], "dense_kept": fusion_counts["kept"],
         "images": sorted(images, key=lambda im: im["image"]), "alignment": records[0]["alignment"],
         "pose_error_vs_truth": truth_errors(parts),
     }
@@ -500,9 +525,12 @@ def model_status(points: int, centers: np.ndarray) -> tuple[str, str | None]:
     return "no points", "no point could be triangulated from the registered images"
 
 
-def _dense(run: Run, model: Any, num_threads: int, stride: int) -> tuple[np.ndarray, list[dict[str, Any]]]:
-    """Dense points of a posed model (site frame) and the record of each pair matched."""
-    from pvt_recon_colmap.dense import PosedImage, choose_pairs, densify
+def _dense(run: Run, model: Any, num_threads: int, stride: int,
+           fusion: str = "pairs", min_views: int = 1) -> tuple[np.ndarray, list[dict[str, Any]], dict[str, int]]:
+    """Dense points of a posed model (site frame), the record of each pair matched, and (multi-
+    view fusion) how many candidate points there were and how many other views confirmed."""
+    from pvt_recon_colmap.dense import PosedImage, choose_pairs, fuse, pair_clouds
+    from pvt_recon_colmap.multiview import fuse_views
 
     width, height, fx, fy, cx, cy = run.intrinsics()
     K = np.array([[fx, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]])
@@ -517,4 +545,13 @@ def _dense(run: Run, model: Any, num_threads: int, stride: int) -> tuple[np.ndar
     sparse_of = {pair: np.array(xyz) for pair, xyz in shared.items()}
     pairs = choose_pairs(poses, sparse_of)
     images = {name: PosedImage(run.root / name, c, r) for name, (c, r) in poses.items()}
-    return densify(images, K, pairs, sparse_of, num_threads, stride)
+    clouds, records = pair_clouds(images, K, pairs, sparse_of, num_threads, stride)
+    if not clouds:
+        return np.zeros((0, 3)), records, {"candidates": 0, "kept": 0}
+    if fusion == "multi-view":
+        points, counts = fuse_views(clouds, poses, K, (height, width), min_views)
+        return points, records, counts
+    footprints = [float(np.median(np.linalg.norm(cloud - poses[a][0], axis=1))) / fx for (a, _), cloud in clouds.items()]
+    candidates = int(sum(len(c) for c in clouds.values()))
+    return fuse(list(clouds.values()), float(np.median(footprints))), records, {"candidates": candidates,
+                                                                                 "kept": candidates}

@@ -61,7 +61,10 @@ def reconstruction_text(result: dict[str, Any], out_dir: str) -> str:
 
 def reconstruct_extras(args: argparse.Namespace) -> dict[str, Any]:
     """Options passed on only when given, so a reconstructor without them still works."""
-    return {} if args.pose_sigma is None else {"pose_sigma_m": args.pose_sigma}
+    extras: dict[str, Any] = {} if args.pose_sigma is None else {"pose_sigma_m": args.pose_sigma}
+    if args.dense_fusion != "pairs" or args.min_views != 1:
+        extras.update(dense_fusion=args.dense_fusion, min_views=args.min_views)
+    return extras
 
 
 def cmd_reconstruct(args: argparse.Namespace) -> int:
@@ -136,6 +139,11 @@ def add_commands(commands: CommandRegister) -> None:
     sp.add_argument("--seed", type=int, default=0)
     sp.add_argument("--no-dense", dest="dense", action="store_false",
                     help="stop at the sparse model (no semi-global matching of image pairs)")
+    sp.add_argument("--dense-fusion", choices=("pairs", "multi-view"), default="pairs",
+                    help="pairs: each pair's points, merged one per voxel (default); multi-view: a pair's point is "
+                         "kept only when other images' depth maps agree with it")
+    sp.add_argument("--min-views", type=int, default=1,
+                    help="multi-view: other images that must agree with a point (default 1)")
     sp.add_argument("--dense-stride", type=int, default=1,
                     help="keep every Nth dense pixel each way (default 1: all)")
     sp.add_argument("--wide-baseline", action="store_true",
