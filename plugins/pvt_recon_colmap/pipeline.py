@@ -386,7 +386,7 @@ class Component:
     true_r: np.ndarray
 
 
-def _component(model: Any, by_name: dict[str, Capture], route: str) -> Component:
+def _component(model: Any, by_name: dict[str, Capture], route: str, noise: tuple[float, float]) -> Component:
     """Align one model to the recorded poses of its own images (known poses: already there).
     Two images align too (scale from their recorded baseline, rotation from their centres
     and orientations); images all recorded at one place give no scale, so that component's
@@ -401,7 +401,9 @@ def _component(model: Any, by_name: dict[str, Capture], route: str) -> Component
     if route == "known-poses":
         sim, inliers = Similarity(1.0, np.eye(3), np.zeros(3)), np.ones(len(names), bool)
     else:
-        sim, inliers = align_poses_robust(src_c, src_r, tgt_c, tgt_r)
+        # A record with localisation error: its orientations weighed by how well it knows them.
+        weight = record_axes_weight(tgt_c, *noise) if max(noise) > 0 else 1.0
+        sim, inliers = align_poses_robust(src_c, src_r, tgt_c, tgt_r, axes_weight=weight)
         if float(np.ptp(tgt_c, axis=0).max()) < 1e-6:
             left_out = "its images were all recorded at one place: no baseline gives the model a scale"
     true_c = np.array([by_name[n].truth[0] for n in names]).reshape(-1, 3)
@@ -420,7 +422,8 @@ def _finish(run: Run, captures: list[Capture], models: list[Any], out: Path, rou
         "dense_fusion": {"fusion": dense.fusion, "min_views": dense.min_views} if dense.on else None,
     }
     by_name = {c.image: c for c in captures}
-    parts = [part for part in (_component(m, by_name, route) for m in models) if len(part.names) >= 2]
+    noise = (recorded_sigma(run), recorded_heading_deg(run))
+    parts = [part for part in (_component(m, by_name, route, noise) for m in models) if len(part.names) >= 2]
     if not parts:
         write_points_ply(out / "points.ply", np.zeros((0, 3)))
         write_points_ply(out / "sparse.ply", np.zeros((0, 3)))

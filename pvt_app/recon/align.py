@@ -81,14 +81,14 @@ def pose_errors(
 def align_poses_robust(
     src_centers: np.ndarray, src_rotations: np.ndarray,
     tgt_centers: np.ndarray, tgt_rotations: np.ndarray,
-    rounds: int = 3,
+    rounds: int = 3, axes_weight: float = 1.0,
 ) -> tuple[Similarity, np.ndarray]:
-    """`align_poses`, then refit without cameras whose position error exceeds 3× the median
-    (and 1 % of the target spread), so one badly registered image cannot tilt the model.
-    Returns the similarity and the inlier mask [N]."""
+    """`align_poses` (with `axes_weight`), then refit without cameras whose position error
+    exceeds 3× the median (and 1 % of the target spread), so one badly registered image
+    cannot tilt the model. Returns the similarity and the inlier mask [N]."""
     n = len(src_centers)
     inliers = np.ones(n, bool)
-    sim = align_poses(src_centers, src_rotations, tgt_centers, tgt_rotations)
+    sim = align_poses(src_centers, src_rotations, tgt_centers, tgt_rotations, axes_weight=axes_weight)
     spread = float(np.linalg.norm(np.asarray(tgt_centers) - np.mean(tgt_centers, axis=0), axis=1).max()) or 1.0
     for _ in range(rounds):
         if n < 4:
@@ -98,5 +98,6 @@ def align_poses_robust(
         if keep.sum() < 3 or (keep == inliers).all():
             break
         inliers = keep
-        sim = align_poses(src_centers[keep], src_rotations[keep], tgt_centers[keep], tgt_rotations[keep])
+        sim = align_poses(src_centers[keep], src_rotations[keep], tgt_centers[keep], tgt_rotations[keep],
+                          axes_weight=axes_weight)
     return sim, inliers

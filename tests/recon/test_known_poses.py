@@ -52,3 +52,13 @@ def test_a_run_without_pose_noise_is_not_refined(tmp_path):
 def test_pose_sigma_must_not_be_negative(noisy_wall, capsys):
     assert main(["reconstruct", str(noisy_wall), "--route", "known-poses", "--pose-sigma", "-1"]) == 2
     assert "--pose-sigma" in capsys.readouterr().err
+
+
+def test_sfm_aligned_to_a_noisy_record_is_closer_to_the_truth_than_the_record(noisy_wall):
+    """The similarity onto a noisy record averages its errors (orientations weighed by how
+    well the rover knows them), so the SfM poses end nearer the true ones than the record."""
+    recon = reconstruct_run(noisy_wall, noisy_wall / "sfm", route="sfm", max_features=2048, dense=False,
+                            num_threads=1)
+    truth = recon["pose_error_vs_truth"]
+    assert recon["registered_images"] == 6
+    assert truth["model_rms_m"] < truth["recorded_rms_m"] and truth["model_rms_deg"] < truth["recorded_rms_deg"]
