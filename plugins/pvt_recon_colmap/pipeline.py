@@ -491,7 +491,9 @@ def _image_records(k: int, part: Component) -> list[dict[str, Any]]:
 
 def truth_errors(parts: list[Component]) -> dict[str, float]:
     """RMS position (m) and orientation (°) errors against the true poses, of the rover's
-    record and of the model (aligned), over every registered image."""
+    record and of the model (aligned), over the images of the components in the union (a
+    component left out has no scale, so no meaningful position)."""
+    parts = [p for p in parts if p.left_out is None] or parts
     identity = Similarity(1.0, np.eye(3), np.zeros(3))
     rec = [pose_errors(identity, p.tgt_c, p.tgt_r, p.true_c, p.true_r) for p in parts]
     mod = [pose_errors(p.sim, p.src_c, p.src_r, p.true_c, p.true_r) for p in parts]
