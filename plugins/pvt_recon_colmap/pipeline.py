@@ -44,10 +44,9 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
     `route` is `sfm` (incremental mapping, then alignment to the rover poses), `sfm-priors`
     (incremental mapping with the recorded positions as pose priors, σ `pose_sigma_m` or the
     run's, so every model is mapped in the site frame at the rover's metric scale) or
-    `known-poses` (triangulation from the recorded poses, then — when they are uncertain —
+    `known-poses` (triangulation from the recorded poses; with `pose_sigma_m` > 0, then
     bundle adjustment of poses and points from there, the recorded positions held as priors
-    of σ `pose_sigma_m`: by default the run's `pose_noise.position_m`; 0 keeps the recorded
-    poses as they are). `max_features`: SIFT features
+    of that σ; by default the recorded poses are used as they are). `max_features`: SIFT features
     per image; `max_image_size`: longest side images are scaled to (−1: as they are).
     `also_known_poses` (with `sfm`): also triangulate the same matches from the recorded
     poses into `out_dir/known-poses/`. `dense`: match posed image pairs densely on the CPU
@@ -77,7 +76,10 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
     started = time.perf_counter()
     run = load_run(run_dir)
     captures = _select(run, images)
-    sigma = recorded_sigma(run) if pose_sigma_m is None else float(pose_sigma_m)
+    sigma = recorded_sigma(run) if pose_sigma_m is None else float(pose_sigma_m)  # sfm-priors' σ
+    # known-poses refines only when asked: on kings-bowl (61 pictures, σ 5 cm) it made the
+    # poses worse than the record (docs/benchmarks.md), on a small wall better.
+    refine_sigma = 0.0 if pose_sigma_m is None else float(pose_sigma_m)
     out = Path(out_dir)
     if out.exists():
         shutil.rmtree(out)
@@ -92,10 +94,10 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
         write_position_priors(database, {c.image: c for c in captures}, sigma)
         models = _incremental(database, run, out, num_threads, seed, priors=True)
     else:
-        models = [_triangulate_known(database, run, captures, out, num_threads, seed, sigma)]
+        models = [_triangulate_known(database, run, captures, out, num_threads, seed, refine_sigma)]
     result = _finish(run, captures, models, out, route, dense_options, num_threads)
     if route == "known-poses":
-        result["refinement"] = _refinement_record(sigma)
+        result["refinement"] = _refinement_record(refine_sigma)
     if route == "sfm-priors":
         result["priors"] = {"prior_sigma_m": sigma, "how": "the recorded camera positions as pycolmap pose "
                             "priors (use_prior_position): the mapper's bundle adjustments hold each model to them "
@@ -108,9 +110,10 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
         known = out / "known-poses"
         (known / "sparse").mkdir(parents=True)
         begun = time.perf_counter()
-        extra = _finish(run, captures, [_triangulate_known(database, run, captures, known, num_threads, seed, sigma)],
+        extra = _finish(run, captures, [_triangulate_known(database, run, captures, known, num_threads, seed,
+                                                            refine_sigma)],
                         known, "known-poses", dense_options, num_threads)
-        extra["refinement"] = _refinement_record(sigma)
+        extra["refinement"] = _refinement_record(refine_sigma)
         extra["seconds"] = time.perf_counter() - begun
         write_json_atomic(known / "recon.json", extra)
         result["known_poses"] = {"points": extra["points"], "dir": "known-poses"}

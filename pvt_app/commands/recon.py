@@ -127,12 +127,13 @@ def add_commands(commands: CommandRegister) -> None:
     sp.add_argument("--route", choices=("sfm", "sfm-priors", "known-poses"), default="sfm",
                     help="sfm: incremental mapping, each model aligned to the rover poses; sfm-priors: the same "
                          "with the recorded positions as pose priors of the mapper (site frame, metric scale); "
-                         "known-poses: triangulate from the rover's recorded poses and, when they are uncertain, "
-                         "refine them by bundle adjustment")
+                         "known-poses: triangulate from the rover's recorded poses (--pose-sigma: and refine "
+                         "them by bundle adjustment)")
     sp.add_argument("--pose-sigma", type=float, metavar="M",
-                    help="σ (m) of the recorded positions, held as priors (known-poses: while the poses are "
-                         "refined, 0 uses them as they are; sfm-priors: by the mapper). Default: the run's "
-                         "pose_noise.position_m (sfm-priors: 1%% of the positions' spread when that is 0)")
+                    help="σ (m) of the recorded positions, held as priors (known-poses: refine the recorded "
+                         "poses by bundle adjustment with this σ; by default they are used as they are. "
+                         "sfm-priors: the mapper's priors; default the run's pose_noise.position_m, else 1%% of "
+                         "the positions' spread)")
     sp.add_argument("--reconstructor", default="colmap", help="reconstructor plugin (default colmap)")
     sp.add_argument("--max-features", type=int, default=4096, help="SIFT features per image (default 4096)")
     sp.add_argument("--threads", type=int, default=2, help="threads (default 2, for reproducibility)")

@@ -24,7 +24,7 @@ def _known(run, name, **options):
 
 
 def test_refinement_brings_the_poses_closer_to_the_truth(noisy_wall):
-    recon = _known(noisy_wall, "refined")
+    recon = _known(noisy_wall, "refined", pose_sigma_m=0.05)
     assert recon["refinement"]["refined"] and recon["refinement"]["prior_sigma_m"] == 0.05
     truth = recon["pose_error_vs_truth"]
     assert truth["recorded_rms_m"] > 0.05  # the record is off by about σ·√3
@@ -33,8 +33,10 @@ def test_refinement_brings_the_poses_closer_to_the_truth(noisy_wall):
     assert recon["registered_images"] == 6 and recon["sparse_points"] > 1000
 
 
-def test_sigma_zero_keeps_the_recorded_poses(noisy_wall):
-    recon = _known(noisy_wall, "as-recorded", pose_sigma_m=0.0)
+@pytest.mark.parametrize("sigma", [None, 0.0], ids=["default", "zero"])
+def test_by_default_or_with_sigma_zero_the_recorded_poses_are_kept(noisy_wall, sigma):
+    """Refinement is asked for, not assumed: on kings-bowl it made the poses worse."""
+    recon = _known(noisy_wall, f"as-recorded-{sigma}", **({} if sigma is None else {"pose_sigma_m": sigma}))
     assert not recon["refinement"]["refined"]
     assert max(im["position_error_m"] for im in recon["images"]) < 1e-9
     truth = recon["pose_error_vs_truth"]
