@@ -28,15 +28,25 @@ def parse_thresholds(text: str, source: str = "--thresholds") -> tuple[float, ..
 
 
 def reconstruction_text(result: dict[str, Any], out_dir: str) -> str:
+    models = result.get("components", 1)
     lines = [f"route {result['route']}: {result['registered_images']} of {result['input_images']} images "
-             f"registered, {result['points']} points, {result['seconds']:.1f} s"]
+             f"registered{f' in {models} components' if models > 1 else ''}, {result['points']} points, "
+             f"{result['seconds']:.1f} s"]
     align = result.get("alignment")
     if align:
-        lines.append(f"alignment to the rover poses: scale {align['scale']:.4g}, residual "
+        lines.append(f"alignment to the rover poses{' (largest component)' if models > 1 else ''}: "
+                     f"scale {align['scale']:.4g}, residual "
                      f"{align['residual_m']:.3f} m / {align['residual_deg']:.2f}°")
         worst = max(result["images"], key=lambda im: im["position_error_m"])
         lines.append(f"worst image {worst['image']}: {worst['position_error_m']:.3f} m, "
                      f"{worst['orientation_error_deg']:.2f}°")
+    refinement = result.get("refinement")
+    if refinement and refinement["refined"]:
+        lines.append(f"recorded poses refined by bundle adjustment (position priors σ {refinement['prior_sigma_m']} m)")
+    truth = result.get("pose_error_vs_truth")
+    if truth and truth["recorded_rms_m"] > 0:
+        lines.append(f"pose error against the true poses: recorded {truth['recorded_rms_m']:.3f} m / "
+                     f"{truth['recorded_rms_deg']:.2f}°, model {truth['model_rms_m']:.3f} m / {truth['model_rms_deg']:.2f}°")
     if result.get("problem"):
         lines.append(f"no model: {result['problem']}")
     pairs = result.get("dense_pairs", [])
@@ -49,13 +59,21 @@ def reconstruction_text(result: dict[str, Any], out_dir: str) -> str:
     return "\n".join(lines)
 
 
+def reconstruct_extras(args: argparse.Namespace) -> dict[str, Any]:
+    """Options passed on only when given, so a reconstructor without them still works."""
+    extras: dict[str, Any] = {} if args.pose_sigma is None else {"pose_sigma_m": args.pose_sigma}
+    if args.dense_fusion != "pairs" or args.min_views != 1:
+        extras.update(dense_fusion=args.dense_fusion, min_views=args.min_views)
+    return extras
+
+
 def cmd_reconstruct(args: argparse.Namespace) -> int:
     out = args.output or str(Path(args.run) / "model")
     try:
         result = run_reconstructor(args.reconstructor, args.run, out, route=args.route,
                                    num_threads=args.threads, seed=args.seed, max_features=args.max_features,
                                    dense=args.dense, dense_stride=args.dense_stride,
-                                   wide_baseline=args.wide_baseline)
+                                   wide_baseline=args.wide_baseline, **reconstruct_extras(args))
     except ReconstructionError as exc:
         print(f"pvt: reconstruction failed: {exc}", file=sys.stderr)
         return 1
@@ -122,14 +140,27 @@ def add_commands(commands: CommandRegister) -> None:
     sp = commands.add("reconstruct", cmd_reconstruct, "build a 3D model from a rover run (pycolmap), in the site frame")
     sp.add_argument("run", help="a run directory written by `pvt simulate`")
     sp.add_argument("-o", "--output", help="model directory (default RUN/model); replaced if it exists")
-    sp.add_argument("--route", choices=("sfm", "known-poses"), default="sfm",
-                    help="sfm: incremental mapping aligned to the rover poses; known-poses: triangulate from them")
+    sp.add_argument("--route", choices=("sfm", "sfm-priors", "known-poses"), default="sfm",
+                    help="sfm: incremental mapping, each model aligned to the rover poses; sfm-priors: the same "
+                         "with the recorded positions as pose priors of the mapper (site frame, metric scale); "
+                         "known-poses: triangulate from the rover's recorded poses (--pose-sigma: and refine "
+                         "them by bundle adjustment)")
+    sp.add_argument("--pose-sigma", type=float, metavar="M",
+                    help="σ (m) of the recorded positions, held as priors (known-poses: refine the recorded "
+                         "poses by bundle adjustment with this σ; by default they are used as they are. "
+                         "sfm-priors: the mapper's priors; default the run's pose_noise.position_m, else 1%% of "
+                         "the positions' spread)")
     sp.add_argument("--reconstructor", default="colmap", help="reconstructor plugin (default colmap)")
     sp.add_argument("--max-features", type=int, default=4096, help="SIFT features per image (default 4096)")
     sp.add_argument("--threads", type=int, default=2, help="threads (default 2, for reproducibility)")
     sp.add_argument("--seed", type=int, default=0)
     sp.add_argument("--no-dense", dest="dense", action="store_false",
                     help="stop at the sparse model (no semi-global matching of image pairs)")
+    sp.add_argument("--dense-fusion", choices=("pairs", "multi-view"), default="pairs",
+                    help="pairs: each pair's points, merged one per voxel (default); multi-view: a pair's point is "
+                         "kept only when other images' depth maps agree with it")
+    sp.add_argument("--min-views", type=int, default=1,
+                    help="multi-view: other images that must agree with a point (default 1)")
     sp.add_argument("--dense-stride", type=int, default=1,
                     help="keep every Nth dense pixel each way (default 1: all)")
     sp.add_argument("--wide-baseline", action="store_true",
