@@ -120,7 +120,7 @@ def cmd_trajectories(args: argparse.Namespace) -> int:
                           pixels=args.pixels, workdir=args.workdir, max_features=args.max_features, tau_m=args.tau,
                           progress=None if args.json else lambda m: print(m, file=sys.stderr), driver=args.driver,
                           reconstructor=args.reconstructor, runner=RunnerOptions.from_args(args),
-                          figure=args.figure)
+                          figure=args.figure, route=args.route, dense_fusion=args.dense_fusion)
     emit_result(result, lambda: trajectories_text(result), as_json=args.json, output=args.output, announce=False)
     return 0
 
@@ -218,6 +218,10 @@ def _trajectories_command(commands: CommandRegister) -> None:
                          f"(default {','.join(DEFAULT_PLANNERS)})")
     sp.add_argument("--trials", type=int, default=1, help="random image sets, and plans of seed + trial (default 1)")
     sp.add_argument("--figure", metavar="PATH.png", help="write the covered wall of trial 0 of each trajectory")
+    sp.add_argument("--route", choices=("sfm", "sfm-priors", "known-poses"), default="sfm",
+                    help="the reconstructor's route for every image set, as `pvt reconstruct --route` (default sfm)")
+    sp.add_argument("--dense-fusion", choices=("pairs", "multi-view"), default="pairs",
+                    help="the dense step's fusion, as `pvt reconstruct --dense-fusion` (default pairs)")
     _experiment_arguments(sp, "3D resolution τ (m): a sample is covered within 2τ of the model (default: the "
                           "site's camera.target_resolution_m, else eq. 4.1)",
                           "keep plans, runs and models here (default a temporary folder); finished renders and "

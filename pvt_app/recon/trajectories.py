@@ -47,7 +47,7 @@ import numpy as np
 
 from pvt_app.errors import InputError
 from pvt_app.plugins import RECONSTRUCTORS
-from pvt_app.recon.experiment import Backends, default_tau, files_hash, reconstruct_images, serial_options
+from pvt_app.recon.experiment import Backends, default_tau, files_hash, serial_options
 from pvt_app.recon.wall import WallSamples, covered, target_wall
 from pvt_app.rover.contract import RENDER_VIEW, TRUTH_MESH
 from pvt_app.tasks.runner import ResultStore, RunnerOptions, Task, run_tasks, task_key
@@ -58,7 +58,7 @@ if TYPE_CHECKING:
 
 Progress = Callable[[str], None] | None
 #: The planners of thesis §7.1: the time-window planner, greedy, and ILS.
-DEFAULT_PLANNERS = ("tointrep", "greedy", "ils")
+DEFAULT_PLANNERS = ("ils:objective=model", "tointrep", "greedy", "ils")
 #: Planner plugins whose trajectories are rows of kind "greedy" (the rest are "planned").
 GREEDY_PLANNERS = frozenset({"greedy"})
 PLAN_TIME_LIMIT_S = 60.0
@@ -224,18 +224,19 @@ def wall_scorer(truth: str, faces: Any, tau_m: float, targets: list[int], lit_an
     return _WALLS[key]
 
 
-def reconstruct_set_task(reconstructor: str, run_dir: str, images: list[str], model_dir: str, max_features: int,
+def reconstruct_set_task(reconstructor: str, run_dir: str, images: list[str], model_dir: str, how: dict[str, Any],
                          truth: str, faces: Any, tau_m: float, targets: list[int], lit_any: list[bool],
                          visible_any: list[bool]) -> dict[str, Any]:
-    """One image set reconstructed together and scored; the covered-sample mask is kept
-    beside the model (covered.npy) for the figure."""
+    """One image set reconstructed together (`how`: the reconstructor's options, route and
+    dense fusion among them) and scored; the covered-sample mask is kept beside the model
+    (covered.npy) for the figure. One thread: the task is one core of the runner."""
     from pvt_app.errors import PluginFault
     from pvt_app.recon.plyio import read_points_ply
-    from pvt_app.recon.reconstruct import ReconstructionError
+    from pvt_app.recon.reconstruct import ReconstructionError, run_reconstructor
 
     out = Path(model_dir)
     try:
-        recon = reconstruct_images(reconstructor, Path(run_dir), images, out, max_features)
+        recon = run_reconstructor(reconstructor, Path(run_dir), out, None, images=images, num_threads=1, **how)
     except ReconstructionError as exc:  # it ran and made no model
         recon = {"status": "no model", "problem": str(exc), "registered_images": 0, "points": 0}
     except PluginFault as exc:  # one image set that crashes the reconstructor is a row that says so
@@ -260,21 +261,24 @@ def trajectories(project: Project, planners: tuple[str, ...] = DEFAULT_PLANNERS,
                  pixels: str | None = None, workdir: str | None = None, max_features: int = 4096,
                  tau_m: float | None = None, progress: Progress = None, driver: str = "sim",
                  reconstructor: str = "colmap", runner: RunnerOptions | None = None,
-                 figure: str | None = None) -> dict[str, Any]:
+                 figure: str | None = None, route: str = "sfm", dense_fusion: str = "pairs") -> dict[str, Any]:
     """Run the experiment (module docstring) on an opened site; returns the JSON of
     `pvt experiment trajectories`. With a `workdir`, every finished render and model is
-    kept in `workdir/tasks` and a rerun resumes; `figure` writes the covered-wall PNG."""
+    kept in `workdir/tasks` and a rerun resumes; `figure` writes the covered-wall PNG;
+    `route` and `dense_fusion` are the reconstructor's (`pvt reconstruct --route`,
+    `--dense-fusion`), the same for every image set."""
     started = time.perf_counter()
     size = check_arguments(planners, trials, pixels, project.host)
     backends = Backends(project, driver, reconstructor)
     backends.driver_plugin((RENDER_VIEW, TRUTH_MESH), "the trajectories experiment")
     project.host.one(RECONSTRUCTORS, reconstructor, None, "--reconstructor")
     runner = runner or RunnerOptions(quiet=progress is None)
+    how = {"max_features": max_features, "route": route, "dense_fusion": dense_fusion}
     if workdir is None:
         with tempfile.TemporaryDirectory(prefix="pvt-trajectories-") as tmp:
-            return _experiment(backends, planners, trials, seed, size, Path(tmp), max_features, tau_m, progress,
+            return _experiment(backends, planners, trials, seed, size, Path(tmp), how, tau_m, progress,
                                runner, figure, started)
-    return _experiment(backends, planners, trials, seed, size, Path(workdir), max_features, tau_m, progress, runner,
+    return _experiment(backends, planners, trials, seed, size, Path(workdir), how, tau_m, progress, runner,
                        figure, started)
 
 
@@ -301,7 +305,7 @@ def _plan_all(backends: Backends, planners: tuple[str, ...], trials: int, seed: 
 
 
 def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed: int, size: tuple[int, int] | None,
-                work: Path, max_features: int, tau_m: float | None, progress: Progress, runner: RunnerOptions,
+                work: Path, how: dict[str, Any], tau_m: float | None, progress: Progress, runner: RunnerOptions,
                 figure: str | None, started: float) -> dict[str, Any]:
     import hashlib
 
@@ -336,12 +340,12 @@ def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed
     tau = tau_m or _tau(world, reference[0].result, size)
     lit_any = [bool(x) for x in np.asarray(world.lit, bool).any(axis=0).ravel()]
     visible_any = [bool(x) for x in np.asarray(world.visible, bool).any(axis=0).ravel()]
-    scoring = (max_features, truth, world.faces, tau, targets, lit_any, visible_any)
+    scoring = (how, truth, world.faces, tau, targets, lit_any, visible_any)
     recon_tasks = []
     for s, rendered in zip(sets, renders, strict=True):
         run_dir, images = Path(rendered["run"]), rendered["images"]
-        key = task_key("trajectory", backends.reconstructor, files_hash(run_dir, images), max_features, tau, targets,
-                       lit_any, visible_any)
+        key = task_key("trajectory", backends.reconstructor, files_hash(run_dir, images), sorted(how.items()), tau,
+                       targets, lit_any, visible_any)
         recon_tasks.append(Task(key, reconstruct_set_task, (backends.reconstructor, str(run_dir), images,
                                                             str(work / "models" / key), *scoring),
                                 f"{s['planner'] or 'random'} trial {s['trial']}"))
@@ -354,7 +358,7 @@ def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed
     result = {
         "site": project.name, "driver": backends.driver, "reconstructor": backends.reconstructor,
         "planners": list(planners), "reference": planners[0], "trials": trials, "seed": seed, "tau_m": tau,
-        "pixels": list(size) if size else list(world.site.camera.pixels), "max_features": max_features,
+        "pixels": list(size) if size else list(world.site.camera.pixels), **how,
         "target_wall": {"faces": targets, "area_m2": scorer.target_area_m2,
                         "lit_and_visible_faces": [f for f in targets if scorer.wanted[f]]},
         "trajectories": rows, "medians": medians(rows), "seconds": time.perf_counter() - started,

@@ -5,6 +5,7 @@ reconstructor (with its resume)."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -145,6 +146,18 @@ def test_the_rows_have_the_issue_fields_and_one_target_wall(toy_run):
     assert rows[1]["images"] == rows[0]["images"]  # a random set as large as the reference trajectory
     assert [(m["kind"], m["planner"]) for m in result["medians"]] == [("planned", "tointrep"), ("random", None)]
     assert result["tau_m"] > 0 and (toy_run.root / "wall.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_every_model_is_made_on_the_route_asked_and_counts_its_components(toy_run):
+    # The reconstructor's own record of each model: the experiment's route reached it, and
+    # the row's components and registered images are the reconstructor's, not a guess.
+    assert toy_run.first["route"] == "sfm" and toy_run.first["dense_fusion"] == "pairs"
+    made = [row for row in toy_run.first["trajectories"] if row["status"] == "ok"]
+    assert made  # the planned set at least (the test above)
+    for row in made:
+        recon = json.loads((Path(row["model"]) / "recon.json").read_text())
+        assert recon["route"] == "sfm"
+        assert row["components"] == recon["components"] and row["registered"] == recon["registered_images"]
 
 
 def test_a_rerun_in_the_same_work_folder_runs_no_task_again(toy_run):
