@@ -473,13 +473,19 @@ def _finish(run: Run, captures: list[Capture], models: list[Any], out: Path, rou
     images = [image for k, part in enumerate(parts) for image in _image_records(k, part)]
     status, problem = model_status(len(sparse_xyz), np.concatenate([part.tgt_c for part in parts]))
     return {
-        **base, "status": status, "problem": problem, "registered_images": len(images),
+        **base, "status": status, "problem": problem, "registered_images": registered_count(images),
         "components": len(parts), "models": records, "points": int(len(points)),
         "sparse_points": int(len(sparse_xyz)), "dense_pairs": pairs, "dense_seconds": dense_s,
         "dense_candidates": fusion_counts["candidates"], "dense_kept": fusion_counts["kept"],
         "images": sorted(images, key=lambda im: im["image"]), "alignment": records[0]["alignment"],
         "pose_error_vs_truth": truth_errors(parts),
     }
+
+
+def registered_count(images: list[dict[str, Any]]) -> int:
+    """Distinct images registered in any component: COLMAP's mapper may register one image
+    in two of its models, and `images` has a record per (image, component)."""
+    return len({im["image"] for im in images})
 
 
 def _image_records(k: int, part: Component) -> list[dict[str, Any]]:

@@ -63,7 +63,7 @@ DEFAULT_PLANNERS = ("ils:objective=model", "tointrep", "greedy", "ils")
 GREEDY_PLANNERS = frozenset({"greedy"})
 PLAN_TIME_LIMIT_S = 60.0
 #: Row fields whose medians over trials are reported.
-MEDIAN_FIELDS = ("images", "registered", "components", "covered_area_m2", "wall_coverage", "f_score")
+MEDIAN_FIELDS = ("images", "registered", "misplaced", "components", "covered_area_m2", "wall_coverage", "f_score")
 
 
 @dataclass(frozen=True)
@@ -224,6 +224,16 @@ def wall_scorer(truth: str, faces: Any, tau_m: float, targets: list[int], lit_an
     return _WALLS[key]
 
 
+def misplaced_images(recon: dict[str, Any]) -> int:
+    """Registered images the model puts farther than `pvt evaluate`'s limit from where the
+    rover recorded them (registered is not the same as right); an image in two components
+    counts once, misplaced if either puts it wrong."""
+    from pvt_app.recon.evaluate import DEFAULT_MAX_POSITION_ERROR_M
+
+    return len({im["image"] for im in recon.get("images", [])
+                if im["position_error_m"] > DEFAULT_MAX_POSITION_ERROR_M})
+
+
 def reconstruct_set_task(reconstructor: str, run_dir: str, images: list[str], model_dir: str, how: dict[str, Any],
                          truth: str, faces: Any, tau_m: float, targets: list[int], lit_any: list[bool],
                          visible_any: list[bool]) -> dict[str, Any]:
@@ -249,6 +259,7 @@ def reconstruct_set_task(reconstructor: str, run_dir: str, images: list[str], mo
     np.save(out / "covered.npy", np.packbits(hit))
     components = recon.get("components")
     return {"images": len(images), "registered": int(recon.get("registered_images", 0)),
+            "misplaced": misplaced_images(recon),
             "components": None if components is None else int(components), "points": int(recon.get("points", 0)),
             "status": recon.get("status"), "problem": recon.get("problem"), "target_area_m2": scorer.target_area_m2,
             **scores}
@@ -384,8 +395,9 @@ def medians(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     for (kind, planner), group in groups.items():
         stats: dict[str, Any] = {"kind": kind, "planner": planner, "trials": len(group)}
         for name in MEDIAN_FIELDS:
-            values = [r[name] for r in group]
-            stats[name] = None if any(v is None for v in values) else float(np.median(values))
+            values = [r.get(name) for r in group]
+            known = [float(v) for v in values if v is not None]
+            stats[name] = float(np.median(known)) if len(known) == len(values) else None
         out.append(stats)
     return out
 
@@ -414,12 +426,13 @@ def trajectories_text(result: dict[str, Any]) -> str:
     lines = [f"site {result['site']}  trials {result['trials']}  seed {result['seed']}  τ {result['tau_m']:.4g} m  "
              f"reference {result['reference']}",
              f"target wall: faces {', '.join(map(str, tw['faces']))}, {tw['area_m2']:.1f} m² lit and visible", "",
-             f"{'trajectory':<26} {'trial':>5} {'pictures':>8} {'registered':>10} {'components':>10} "
+             f"{'trajectory':<26} {'trial':>5} {'pictures':>8} {'registered':>10} {'misplaced':>9} {'components':>10} "
              f"{'covered m²':>10} {'coverage':>8} {'F':>5}"]
 
     def line(name: str, trial: str, r: dict[str, Any]) -> str:
         comp = "n/a" if r["components"] is None else f"{r['components']:g}"
-        return (f"{name:<26} {trial:>5} {r['images']:>8g} {r['registered']:>10g} {comp:>10} "
+        off = "n/a" if r.get("misplaced") is None else f"{r['misplaced']:g}"
+        return (f"{name:<26} {trial:>5} {r['images']:>8g} {r['registered']:>10g} {off:>9} {comp:>10} "
                 f"{r['covered_area_m2']:>10.1f} {r['wall_coverage']:>8.2f} {r['f_score']:>5.2f}")
 
     for r in result["trajectories"]:

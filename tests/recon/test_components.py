@@ -82,3 +82,12 @@ def test_with_pose_priors_both_groups_are_mapped_in_the_site_frame_at_metric_sca
         assert np.linalg.norm(model["alignment"]["translation"]) < 0.1
     assert max(im["position_error_m"] for im in priors["images"]) < 0.005
     assert priors["priors"]["prior_sigma_m"] > 0
+
+
+def test_an_image_in_two_components_is_registered_once():
+    from pvt_recon_colmap.pipeline import registered_count
+
+    records = [{"image": "a.png", "component": 0}, {"image": "b.png", "component": 0},
+               {"image": "b.png", "component": 1}, {"image": "c.png", "component": 1}]
+    assert registered_count(records) == 3
+    assert registered_count([]) == 0

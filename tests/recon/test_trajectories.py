@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from pvt_app.cli import main
-from pvt_app.recon.trajectories import medians, planner_kind, random_views
+from pvt_app.recon.trajectories import medians, misplaced_images, planner_kind, random_views
 
 TOY_PIXELS, TOY_SEED = "480x360", 1
 
@@ -158,6 +158,15 @@ def test_every_model_is_made_on_the_route_asked_and_counts_its_components(toy_ru
         recon = json.loads((Path(row["model"]) / "recon.json").read_text())
         assert recon["route"] == "sfm"
         assert row["components"] == recon["components"] and row["registered"] == recon["registered_images"]
+        assert row["misplaced"] == misplaced_images(recon) <= row["registered"]
+
+
+def test_misplaced_counts_each_image_once_beyond_the_evaluate_limit():
+    recon = {"images": [{"image": "a", "position_error_m": 0.2}, {"image": "b", "position_error_m": 1.5},
+                        {"image": "b", "position_error_m": 0.1}, {"image": "c", "position_error_m": 1.0},
+                        {"image": "d", "position_error_m": 7.0}]}
+    assert misplaced_images(recon) == 2  # b (in one of its two components) and d; c is at the limit
+    assert misplaced_images({}) == 0
 
 
 def test_a_rerun_in_the_same_work_folder_runs_no_task_again(toy_run):
