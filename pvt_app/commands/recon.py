@@ -120,7 +120,8 @@ def cmd_trajectories(args: argparse.Namespace) -> int:
                           pixels=args.pixels, workdir=args.workdir, max_features=args.max_features, tau_m=args.tau,
                           progress=None if args.json else lambda m: print(m, file=sys.stderr), driver=args.driver,
                           reconstructor=args.reconstructor, runner=RunnerOptions.from_args(args),
-                          figure=args.figure, route=args.route, dense_fusion=args.dense_fusion)
+                          figure=args.figure, route=args.route, dense_fusion=args.dense_fusion,
+                          random_light=args.random_light)
     emit_result(result, lambda: trajectories_text(result), as_json=args.json, output=args.output, announce=False)
     return 0
 
@@ -222,6 +223,9 @@ def _trajectories_command(commands: CommandRegister) -> None:
                     help="the reconstructor's route for every image set, as `pvt reconstruct --route` (default sfm)")
     sp.add_argument("--dense-fusion", choices=("pairs", "multi-view"), default="pairs",
                     help="the dense step's fusion, as `pvt reconstruct --dense-fusion` (default pairs)")
+    sp.add_argument("--random-light", choices=("lit", "any"), default="lit",
+                    help="random pictures of faces lit in their division (default), or of any visible face, "
+                         "in sun or shade, as the thesis's random photographs were")
     _experiment_arguments(sp, "3D resolution τ (m): a sample is covered within 2τ of the model (default: the "
                           "site's camera.target_resolution_m, else eq. 4.1)",
                           "keep plans, runs and models here (default a temporary folder); finished renders and "

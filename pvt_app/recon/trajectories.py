@@ -63,6 +63,8 @@ DEFAULT_PLANNERS = ("ils:objective=model", "tointrep", "greedy", "ils")
 GREEDY_PLANNERS = frozenset({"greedy"})
 PLAN_TIME_LIMIT_S = 60.0
 #: Row fields whose medians over trials are reported.
+#: How random pictures are drawn: of faces lit in the division, or of any visible face.
+RANDOM_LIGHT = ("lit", "any")
 MEDIAN_FIELDS = ("images", "registered", "misplaced", "components", "covered_area_m2", "wall_coverage", "f_score")
 
 
@@ -100,11 +102,16 @@ def check_arguments(specs: tuple[str, ...], trials: int, pixels: str | None, hos
     return size
 
 
-def random_views(world: Any, count: int, rng: np.random.Generator) -> list[tuple[int, int, int]]:
+def random_views(world: Any, count: int, rng: np.random.Generator, light: str = "lit") -> list[tuple[int, int, int]]:
     """`count` (face, division, position) views drawn uniformly from every triple where the
-    face is visible from the position and lit in the division; distinct while the triples
+    face is visible from the position and, with `light` "lit", lit in the division ("any":
+    in sun or shade, as the thesis's random photographs were); distinct while the triples
     last (a larger set repeats some, drawn with replacement)."""
     lit, visible = np.asarray(world.lit, bool), np.asarray(world.visible, bool)  # [D, F], [P, F]
+    if light not in RANDOM_LIGHT:
+        raise InputError(None, "--random-light", f"expected one of {', '.join(RANDOM_LIGHT)}, got {light!r}")
+    if light == "any":
+        lit = np.ones_like(lit)
     triples = np.argwhere(lit[:, None, :] & visible[None, :, :])  # rows (division, position, face)
     if len(triples) == 0:
         raise InputError(None, "site", "no face is both lit in a division and visible from a position: there "
@@ -272,7 +279,8 @@ def trajectories(project: Project, planners: tuple[str, ...] = DEFAULT_PLANNERS,
                  pixels: str | None = None, workdir: str | None = None, max_features: int = 4096,
                  tau_m: float | None = None, progress: Progress = None, driver: str = "sim",
                  reconstructor: str = "colmap", runner: RunnerOptions | None = None,
-                 figure: str | None = None, route: str = "sfm", dense_fusion: str = "pairs") -> dict[str, Any]:
+                 figure: str | None = None, route: str = "sfm", dense_fusion: str = "pairs",
+                 random_light: str = "lit") -> dict[str, Any]:
     """Run the experiment (module docstring) on an opened site; returns the JSON of
     `pvt experiment trajectories`. With a `workdir`, every finished render and model is
     kept in `workdir/tasks` and a rerun resumes; `figure` writes the covered-wall PNG;
@@ -288,9 +296,9 @@ def trajectories(project: Project, planners: tuple[str, ...] = DEFAULT_PLANNERS,
     if workdir is None:
         with tempfile.TemporaryDirectory(prefix="pvt-trajectories-") as tmp:
             return _experiment(backends, planners, trials, seed, size, Path(tmp), how, tau_m, progress,
-                               runner, figure, started)
+                               runner, figure, started, random_light)
     return _experiment(backends, planners, trials, seed, size, Path(workdir), how, tau_m, progress, runner,
-                       figure, started)
+                       figure, started, random_light)
 
 
 def _plan_all(backends: Backends, planners: tuple[str, ...], trials: int, seed: int, work: Path,
@@ -317,7 +325,7 @@ def _plan_all(backends: Backends, planners: tuple[str, ...], trials: int, seed: 
 
 def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed: int, size: tuple[int, int] | None,
                 work: Path, how: dict[str, Any], tau_m: float | None, progress: Progress, runner: RunnerOptions,
-                figure: str | None, started: float) -> dict[str, Any]:
+                figure: str | None, started: float, random_light: str) -> dict[str, Any]:
     import hashlib
 
     say = progress or (lambda _m: None)
@@ -337,7 +345,7 @@ def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed
         sets.append({"kind": p.kind, "planner": p.spec, "trial": p.trial, "render": task})
     for trial in range(trials):
         ref = reference[trial]
-        views = random_views(world, plan_images(ref.result), np.random.default_rng([seed, trial]))
+        views = random_views(world, plan_images(ref.result), np.random.default_rng([seed, trial]), random_light)
         key = task_key("render-random", site_hash, project.instance.hash, views, *common)
         task = Task(key, render_random_task, (site_path, str(ref.path), str(work / "runs" / key), *common, views),
                     f"render random trial {trial}")
@@ -368,7 +376,7 @@ def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed
     scorer = wall_scorer(truth, world.faces, tau, targets, lit_any, visible_any)
     result = {
         "site": project.name, "driver": backends.driver, "reconstructor": backends.reconstructor,
-        "planners": list(planners), "reference": planners[0], "trials": trials, "seed": seed, "tau_m": tau,
+        "planners": list(planners), "reference": planners[0], "random_light": random_light, "trials": trials, "seed": seed, "tau_m": tau,
         "pixels": list(size) if size else list(world.site.camera.pixels), **how,
         "target_wall": {"faces": targets, "area_m2": scorer.target_area_m2,
                         "lit_and_visible_faces": [f for f in targets if scorer.wanted[f]]},

@@ -67,6 +67,15 @@ def test_random_views_are_only_lit_and_visible_nodes_and_reach_all_of_them():
     assert set(views) == allowed  # uniform over every allowed triple: 2000 draws reach them all
 
 
+def test_random_views_of_any_light_take_shaded_faces_too_but_only_visible_ones():
+    world = _world()
+    views = random_views(world, 4000, np.random.default_rng(3), light="any")
+    assert all(world.visible[position, face] for face, _, position in views)
+    allowed = {(f, t, p) for t in range(4) for p in range(9) for f in range(7) if world.visible[p, f]}
+    assert set(views) == allowed  # shaded (face, division) pairs included
+    assert any(not world.lit[t, f] for f, t, _ in views)
+
+
 def test_random_views_are_seeded_distinct_and_of_the_asked_size():
     world = _world(1)
     first = random_views(world, 12, np.random.default_rng([1, 0]))
