@@ -237,6 +237,13 @@ def test_out_of_time_before_any_solution_returns_the_warm_start(monkeypatch):
         return solver
 
     monkeypatch.setattr(pvt_planner_exact, "_solver", starved)
+    # Before its search, exact seeks a bound over every plan; on pit-24-tight the walk search
+    # proves the optimum on a quiet machine and exact returns without CP-SAT (so this test
+    # depended on the load). Here that step finds only the routing-free bound, which the
+    # greedy warm start does not meet, so CP-SAT runs and is starved.
+    from pvt_app.optwind.bounds import routing_free
+
+    monkeypatch.setattr(pvt_planner_exact, "_bound_first", lambda instance, request, warm: routing_free(instance))
     inst = world_instance(build_world(load_site("pit-24-tight")))
     greedy = run_planner("greedy", inst, start=12)
     exact = run_planner("exact:warm_start=greedy", inst, start=12, time_limit_s=5)
