@@ -128,15 +128,16 @@ def read_recon(model_dir: str | Path) -> dict[str, Any]:
 def registration_check(recon: dict[str, Any], max_error_m: float) -> dict[str, Any]:
     """Registered images (in any SfM component, each aligned on its own) and their position
     errors against the rover record; those beyond `max_error_m` are listed as `misplaced`
-    (registered is not the same as correct)."""
+    (registered is not the same as correct). An image COLMAP registered in two components
+    has a record in each: it counts once, misplaced if either puts it wrong."""
     images = recon.get("images", [])
     errors = [im["position_error_m"] for im in images]
     return {
-        "registered_images": len(images),
+        "registered_images": len({im["image"] for im in images}),
         "input_images": recon.get("input_images"),
         "max_position_error_m": max_error_m,
         "median_position_error_m": float(np.median(errors)) if errors else None,
-        "misplaced": [im["image"] for im in images if im["position_error_m"] > max_error_m],
+        "misplaced": sorted({im["image"] for im in images if im["position_error_m"] > max_error_m}),
     }
 
 

@@ -91,3 +91,16 @@ def test_an_image_in_two_components_is_registered_once():
                {"image": "b.png", "component": 1}, {"image": "c.png", "component": 1}]
     assert registered_count(records) == 3
     assert registered_count([]) == 0
+
+
+def test_pvt_evaluate_counts_an_image_in_two_components_once():
+    from pvt_app.recon.evaluate import registration_check
+
+    recon = {"input_images": 3, "images": [
+        {"image": "a.png", "component": 0, "position_error_m": 0.1},
+        {"image": "b.png", "component": 0, "position_error_m": 0.2},
+        {"image": "b.png", "component": 1, "position_error_m": 4.0},
+        {"image": "c.png", "component": 1, "position_error_m": 3.0}]}
+    check = registration_check(recon, 1.0)
+    assert check["registered_images"] == 3
+    assert check["misplaced"] == ["b.png", "c.png"]
