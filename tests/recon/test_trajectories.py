@@ -17,10 +17,11 @@ from pvt_app.recon.trajectories import medians, misplaced_images, planner_kind, 
 TOY_PIXELS, TOY_SEED = "480x360", 1
 
 #: A toy pit: 15 m radius, six wall faces of which three are lit (the sun stays in the south),
-#: 18 rim positions 20° apart, two divisions. At 480×360 pictures and seed 1 tointrep's six
-#: pictures register 6 of 6 and model 76 % of the target wall, a random set of six 3 of 6
-#: and 27 %. The ordering is this seed's: at seed 2 the random set registered 6 of 6 too
-#: and covered a little more area (docs/experiments.md); 320×240 models nothing at all.
+#: 18 rim positions 20° apart, two divisions, the view-overlap graph on. At 480×360 pictures
+#: and seed 1 the connected plan's six pictures register 6 of 6 in one model and cover 80 %
+#: of the target wall, tointrep's six 77 %, a random set of six 5 of 6 in two models and 26 %.
+#: The ordering is this seed's: at seed 2 the random set registered 6 of 6 too and covered a
+#: little more area (docs/experiments.md); 320×240 models nothing at all.
 TOY_PIT = """\
 name: toy-trajectories
 description: toy pit of the trajectories test, three lit faces
@@ -48,7 +49,10 @@ camera:
 thresholds: section-3.3
 scores: {step: 0.5, cap: 1.0}
 failure: {lambda_t_per_h: 0.001, lambda_d_per_m: 0.0002}
+view_overlap: {min_overlap: 0.5}
 """
+#: The planner that keeps a wall's pictures connected, made repeatable by an iteration count.
+CONNECTED = "ils:objective=model:iterations=300"
 
 
 def _world(seed: int = 0) -> SimpleNamespace:
@@ -123,7 +127,7 @@ def toy_run(tmp_path_factory):
     site = root / "toy.yaml"
     site.write_text(TOY_PIT)
     work = root / "work"
-    argv = ["experiment", "trajectories", str(site), "--planners", "tointrep", "--trials", "1", "--seed",
+    argv = ["experiment", "trajectories", str(site), "--planners", f"{CONNECTED},tointrep", "--trials", "1", "--seed",
             str(TOY_SEED), "--pixels", TOY_PIXELS, "--workers", "2", "--workdir", str(work), "--json", "-o", str(root / "first.json"),
             "--figure", str(root / "wall.png")]
     assert main(argv) == 0
@@ -135,25 +139,29 @@ def toy_run(tmp_path_factory):
     return SimpleNamespace(root=root, work=work, first=first, again=again, written=written)
 
 
-def test_on_a_toy_pit_the_planned_trajectory_models_more_wall_than_a_random_set(toy_run):
-    planned, random = (next(r for r in toy_run.first["trajectories"] if r["kind"] == kind)
-                       for kind in ("planned", "random"))
-    assert planned["covered_area_m2"] > random["covered_area_m2"]
-    assert planned["wall_coverage"] > random["wall_coverage"]
+def test_on_a_toy_pit_the_planned_trajectories_model_more_wall_than_a_random_set(toy_run):
+    rows = {r["planner"]: r for r in toy_run.first["trajectories"]}
+    random = rows[None]
+    for planner in (CONNECTED, "tointrep"):  # the connected plan (the reference) and the thesis's
+        assert rows[planner]["covered_area_m2"] > random["covered_area_m2"], planner
+        assert rows[planner]["wall_coverage"] > random["wall_coverage"], planner
+    assert rows[CONNECTED]["components"] == 1  # its pictures make one model
 
 
 def test_the_rows_have_the_issue_fields_and_one_target_wall(toy_run):
     result = toy_run.first
     rows = result["trajectories"]
-    assert [(r["kind"], r["planner"], r["trial"]) for r in rows] == [("planned", "tointrep", 0), ("random", None, 0)]
+    assert [(r["kind"], r["planner"], r["trial"]) for r in rows] == [
+        ("planned", CONNECTED, 0), ("planned", "tointrep", 0), ("random", None, 0)]
     for row in rows:
         for key in ("images", "registered", "components", "covered_area_m2", "wall_coverage", "f_score"):
             assert key in row
         assert 0 <= row["registered"] <= row["images"]
         assert 0.0 <= row["wall_coverage"] <= 1.0 and 0.0 <= row["f_score"] <= 1.0
         assert row["target_area_m2"] == result["target_wall"]["area_m2"] > 0  # the same wall for every row
-    assert rows[1]["images"] == rows[0]["images"]  # a random set as large as the reference trajectory
-    assert [(m["kind"], m["planner"]) for m in result["medians"]] == [("planned", "tointrep"), ("random", None)]
+    assert rows[2]["images"] == rows[0]["images"]  # a random set as large as the reference trajectory
+    assert [(m["kind"], m["planner"]) for m in result["medians"]] == [
+        ("planned", CONNECTED), ("planned", "tointrep"), ("random", None)]
     assert result["tau_m"] > 0 and (toy_run.root / "wall.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -179,8 +187,8 @@ def test_misplaced_counts_each_image_once_beyond_the_evaluate_limit():
 
 
 def test_a_rerun_in_the_same_work_folder_runs_no_task_again(toy_run):
-    # Two renders and two reconstructions, each kept once; the second run wrote nothing.
-    assert len(toy_run.written) == 4
+    # Three renders and three reconstructions, each kept once; the second run wrote nothing.
+    assert len(toy_run.written) == 6
     assert (toy_run.work / "tasks" / "written.jsonl").read_text().splitlines() == toy_run.written
     strip = lambda r: {k: v for k, v in r.items() if k != "seconds"}  # noqa: E731
     assert strip(toy_run.again) == strip(toy_run.first)
