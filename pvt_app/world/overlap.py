@@ -23,9 +23,10 @@ from typing import Any
 import numpy as np
 from scipy import sparse
 
-from pvt_app.geometry.faces import UP, FaceSet
+from pvt_app.geometry.faces import FaceSet
 from pvt_app.geometry.rays import RayCaster
 from pvt_app.world.build import World
+from pvt_app.world.visibility import camera_axes
 
 SAMPLES = 4  # per face side: 16 area cells per face
 DEFAULT_MIN_OVERLAP = 0.5  # shared area / smaller footprint
@@ -57,13 +58,7 @@ def _sees(cams: np.ndarray, pts: np.ndarray, normals: np.ndarray, rays: RayCaste
 
 def _in_frustum(cam: np.ndarray, aims: np.ndarray, pts: np.ndarray, fov_deg: tuple[float, float]) -> np.ndarray:
     """[A, S]: cells inside the field of view with the camera at `cam` aimed at each of `aims`."""
-    b = aims - cam
-    b /= np.linalg.norm(b, axis=-1, keepdims=True)
-    x = np.cross(b, UP)
-    vertical = np.linalg.norm(x, axis=-1) < 1e-9
-    x[vertical] = np.array([1.0, 0.0, 0.0])
-    x /= np.linalg.norm(x, axis=-1, keepdims=True)
-    y = np.cross(x, b)
+    b, x, y = camera_axes(aims - cam)
     q = pts - cam
     qb, qx, qy = b @ q.T, x @ q.T, y @ q.T
     tx, ty = np.tan(np.radians(fov_deg[0]) / 2), np.tan(np.radians(fov_deg[1]) / 2)

@@ -25,15 +25,20 @@ def max_view_distance(camera: Camera, view_angle_deg: np.ndarray) -> np.ndarray:
     return max_distance_m(camera, camera.target_resolution_m, view_angle_deg, camera.p_ratio)
 
 
-def corners_in_view(cams: np.ndarray, faces: FaceSet, fov_deg: tuple[float, float]) -> np.ndarray:
-    """[L, P]: all four corners inside the field of view when aiming at the face centre."""
-    b = faces.center[None] - cams[:, None]  # boresight [L, P, 3]
-    b /= np.linalg.norm(b, axis=-1, keepdims=True)
+def camera_axes(boresight: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Unit boresight, right and up axes [..., 3] of cameras looking along `boresight`
+    [..., 3] with no roll (right is horizontal; straight down, right is east)."""
+    b = boresight / np.linalg.norm(boresight, axis=-1, keepdims=True)
     x = np.cross(b, UP)
     vertical = np.linalg.norm(x, axis=-1) < 1e-9
     x[vertical] = np.array([1.0, 0.0, 0.0])
     x /= np.linalg.norm(x, axis=-1, keepdims=True)
-    y = np.cross(x, b)
+    return b, x, np.cross(x, b)
+
+
+def corners_in_view(cams: np.ndarray, faces: FaceSet, fov_deg: tuple[float, float]) -> np.ndarray:
+    """[L, P]: all four corners inside the field of view when aiming at the face centre."""
+    b, x, y = camera_axes(faces.center[None] - cams[:, None])  # [L, P, 3] each
     q = faces.corners[None] - cams[:, None, None]  # [L, P, 4, 3]
     qb = np.einsum("lpck,lpk->lpc", q, b)
     qx = np.einsum("lpck,lpk->lpc", q, x)
