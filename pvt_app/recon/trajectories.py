@@ -235,10 +235,9 @@ def misplaced_images(recon: dict[str, Any]) -> int:
     """Registered images the model puts farther than `pvt evaluate`'s limit from where the
     rover recorded them (registered is not the same as right); an image in two components
     counts once, misplaced if either puts it wrong."""
-    from pvt_app.recon.evaluate import DEFAULT_MAX_POSITION_ERROR_M
+    from pvt_app.recon.evaluate import DEFAULT_MAX_POSITION_ERROR_M, registration_check
 
-    return len({im["image"] for im in recon.get("images", [])
-                if im["position_error_m"] > DEFAULT_MAX_POSITION_ERROR_M})
+    return len(registration_check(recon, DEFAULT_MAX_POSITION_ERROR_M)["misplaced"])
 
 
 def reconstruct_set_task(reconstructor: str, run_dir: str, images: list[str], model_dir: str, how: dict[str, Any],
