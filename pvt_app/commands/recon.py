@@ -111,17 +111,18 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 
 def cmd_trajectories(args: argparse.Namespace) -> int:
     from pvt_app.plugins import default_host
-    from pvt_app.recon.trajectories import check_arguments, trajectories, trajectories_text
+    from pvt_app.recon.trajectories import check_arguments, random_lights, trajectories, trajectories_text
     from pvt_app.tasks.runner import RunnerOptions
 
     planners = tuple(p.strip() for p in args.planners.split(",") if p.strip())
     check_arguments(planners, args.trials, args.pixels, default_host())  # before the site is opened
+    lights = random_lights(args.random_light)
     result = trajectories(open_project(args.site), planners=planners, trials=args.trials, seed=args.seed,
                           pixels=args.pixels, workdir=args.workdir, max_features=args.max_features, tau_m=args.tau,
                           progress=None if args.json else lambda m: print(m, file=sys.stderr), driver=args.driver,
                           reconstructor=args.reconstructor, runner=RunnerOptions.from_args(args),
                           figure=args.figure, route=args.route, dense_fusion=args.dense_fusion,
-                          random_light=args.random_light)
+                          random_light=lights)
     emit_result(result, lambda: trajectories_text(result), as_json=args.json, output=args.output, announce=False)
     return 0
 
@@ -223,9 +224,9 @@ def _trajectories_command(commands: CommandRegister) -> None:
                     help="the reconstructor's route for every image set, as `pvt reconstruct --route` (default sfm)")
     sp.add_argument("--dense-fusion", choices=("pairs", "multi-view"), default="pairs",
                     help="the dense step's fusion, as `pvt reconstruct --dense-fusion` (default pairs)")
-    sp.add_argument("--random-light", choices=("lit", "any"), default="lit",
-                    help="random pictures of faces lit in their division (default), or of any visible face, "
-                         "in sun or shade, as the thesis's random photographs were")
+    sp.add_argument("--random-light", default="lit,any",
+                    help="random image sets: of faces lit in their division (lit), of any visible face in sun "
+                         "or shade, as the thesis's random photographs were (any), or one of each (default lit,any)")
     _experiment_arguments(sp, "3D resolution τ (m): a sample is covered within 2τ of the model (default: the "
                           "site's camera.target_resolution_m, else eq. 4.1)",
                           "keep plans, runs and models here (default a temporary folder); finished renders and "

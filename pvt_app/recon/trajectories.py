@@ -6,17 +6,20 @@ For each trial t (0 … trials − 1):
    through, e.g. `ils:iterations=200`). A deterministic planner gives the same plan every
    trial, and since every task is keyed by its inputs, that plan is simulated and
    reconstructed once. The *reference* trajectory is the first planner listed.
-2. A random image set (Fig. 7.6) of as many pictures as the reference plan takes that
-   trial: each picture a (division, position) node and a face aimed at, drawn uniformly
-   from every triple where the face is visible from the position and lit in the division
-   (the world's `visible` and `lit`, as `seeing_nodes`), without regard to the view,
-   illumination and stereo limits; distinct triples while there are enough of them.
-   Seeded by (`seed`, t).
+2. Random image sets (Fig. 7.6), one per `random_light` choice, of as many pictures as the
+   reference plan takes that trial: each picture a (division, position) node and a face
+   aimed at, drawn uniformly from every triple where the face is visible from the position
+   and ("lit") lit in the division or ("any") in sun or shade, as the thesis's random
+   photographs were (the world's `visible` and `lit`, as `seeing_nodes`), without regard to
+   the view, illumination and stereo limits; distinct triples while there are enough of
+   them. Seeded by (`seed`, t).
 3. Render every image set as one task on the task runner (the planned ones by executing the
    plan with the rover driver, the random ones with its `render_view`), all with the
    driver seed `seed`, so that every set looks at the same truth terrain; then
    reconstruct every image set as one task (incremental SfM of all its pictures, aligned
-   to the recorded poses, and the dense step of `pvt reconstruct`).
+   to the recorded poses, and the dense step of `pvt reconstruct`); then score every model
+   as one task. Scoring is a task of its own so that another τ rescoring kept models
+   reconstructs nothing.
 4. Score each model against the truth (`pvt_app.recon.wall`):
 
    - `covered_area_m2`: m² of the truth surface within 2τ of a model point;
@@ -25,7 +28,10 @@ For each trial t (0 … trials − 1):
      for every row, random ones included; `wall_coverage` is its share (by area) within 2τ;
    - `f_score` at 2τ: precision is the share of the model points near the target wall
      (assigned to a target face within the faces' band, as the pair experiment assigns
-     points to faces) that lie within 2τ of the truth surface; recall is `wall_coverage`;
+     points to faces) that lie within 2τ of the truth surface, estimated on a seeded
+     random `PRECISION_POINTS` of them when there are more (its standard error is then
+     below 0.2 points; the exact distance to the mesh of millions of dense points took
+     longer than the reconstruction); recall is `wall_coverage`;
    - `registered`: images in any model; `components`: the models the reconstructor made
      (its `components`, or null when it does not report them).
 
@@ -41,7 +47,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -65,7 +71,10 @@ PLAN_TIME_LIMIT_S = 60.0
 #: Row fields whose medians over trials are reported.
 #: How random pictures are drawn: of faces lit in the division, or of any visible face.
 RANDOM_LIGHT = ("lit", "any")
-MEDIAN_FIELDS = ("images", "registered", "misplaced", "components", "covered_area_m2", "wall_coverage", "f_score")
+#: Model points near the target wall that F's precision is measured on, at most.
+PRECISION_POINTS = 100_000
+MEDIAN_FIELDS = ("images", "registered", "misplaced", "components", "covered_area_m2", "wall_coverage",
+                 "observable_coverage", "f_score")
 
 
 @dataclass(frozen=True)
@@ -120,6 +129,22 @@ def random_views(world: Any, count: int, rng: np.random.Generator, light: str = 
     return [(int(f), int(t), int(p)) for t, p, f in triples[picked]]
 
 
+def row_name(row: dict[str, Any]) -> str:
+    """How a row is called in progress lines, the table and the figure: its planner spec,
+    or "random lit" / "random any"."""
+    return row["planner"] or f"random {row.get('light', '')}".strip()
+
+
+def random_lights(text: str) -> tuple[str, ...]:
+    """`--random-light`: a comma list of RANDOM_LIGHT choices, each a row of its own."""
+    lights = tuple(dict.fromkeys(part.strip() for part in text.split(",") if part.strip()))
+    for light in lights or ("",):
+        if light not in RANDOM_LIGHT:
+            raise InputError(None, "--random-light", f"expected a comma list of {', '.join(RANDOM_LIGHT)}, "
+                             f"got {text!r}")
+    return lights
+
+
 def target_faces(result: PlanResult) -> list[int]:
     """The faces the plan aims a picture at."""
     return sorted({view.face for stop in result.score.stops for view in stop.views})
@@ -169,18 +194,29 @@ class WallScorer:
     a model's points: covered area, wall coverage and F at 2τ."""
 
     def __init__(self, truth_path: Path, faces: Any, tau_m: float, targets: list[int], lit_any: list[bool],
-                 visible_any: list[bool]) -> None:
+                 visible_any: list[bool], suns: list[list[float]] | None = None,
+                 cameras: list[list[float]] | None = None) -> None:
+        from pvt_app.geometry.rays import RayCaster
         from pvt_app.recon.faces import default_band_m
         from pvt_app.recon.plyio import read_truth_mesh
+        from pvt_app.recon.wall import observable
 
         self.faces, self.tau, self.band = faces, tau_m, default_band_m(faces)
-        self.mesh: Any = read_truth_mesh(truth_path)
+        self.mesh = cast(Any, read_truth_mesh(truth_path))  # a trimesh.Trimesh
         self.samples = WallSamples.from_mesh(around_faces(self.mesh, faces), faces, tau_m, self.band)
         wanted = np.zeros(len(lit_any), bool)
         wanted[targets] = True
         self.wanted = wanted & np.asarray(lit_any, bool) & np.asarray(visible_any, bool)  # [F]
         self.target = target_wall(self.samples, wanted, np.asarray(lit_any, bool)[None],
                                   np.asarray(visible_any, bool)[None])
+        # without suns and cameras nothing is known to be unobservable: the whole target
+        self.observable = (self.target if suns is None or cameras is None else
+                           observable(self.samples, self.target, RayCaster(self.mesh), np.asarray(suns, float),
+                                      np.asarray(cameras, float)))
+
+    @property
+    def observable_area_m2(self) -> float:
+        return float(self.samples.area_m2[self.observable].sum())
 
     @property
     def target_area_m2(self) -> float:
@@ -196,11 +232,24 @@ class WallScorer:
         area = self.samples.area_m2
         target_area = area[self.target].sum()
         coverage = float(area[hit & self.target].sum() / target_area) if target_area else 0.0
+        seeable = self.observable_area_m2
+        observable_coverage = float(area[hit & self.observable].sum() / seeable) if seeable else 0.0
         face = assign_to_faces(points, self.faces, self.band) if len(points) else np.zeros(0, int)
         near = points[(face >= 0) & self.wanted[np.maximum(face, 0)]]
-        precision = float(np.mean(distances_to_mesh(self.mesh, near) <= 2 * self.tau)) if len(near) else 0.0
-        return {"covered_area_m2": float(area[hit].sum()), "wall_coverage": coverage, "precision": precision,
-                "points_near_wall": int(len(near)), "f_score": f_score(precision, coverage)}, hit
+        measured = precision_sample(near)
+        precision = float(np.mean(distances_to_mesh(self.mesh, measured) <= 2 * self.tau)) if len(near) else 0.0
+        return {"covered_area_m2": float(area[hit].sum()), "wall_coverage": coverage,
+                "observable_coverage": observable_coverage, "precision": precision,
+                "points_near_wall": int(len(near)), "precision_points": int(len(measured)),
+                "f_score": f_score(precision, coverage)}, hit
+
+
+def precision_sample(points: np.ndarray, limit: int = PRECISION_POINTS) -> np.ndarray:
+    """`points` [N, 3] when N ≤ `limit`, else a random `limit` of them (seed 0, so a rerun
+    scores the same)."""
+    if len(points) <= limit:
+        return points
+    return points[np.random.default_rng(0).choice(len(points), limit, replace=False)]
 
 
 #: The truth scored: within the coarse faces' bounding box grown by this share of its largest side.
@@ -223,11 +272,11 @@ _WALLS: dict[tuple[Any, ...], WallScorer] = {}
 
 
 def wall_scorer(truth: str, faces: Any, tau_m: float, targets: list[int], lit_any: list[bool],
-                visible_any: list[bool]) -> WallScorer:
+                visible_any: list[bool], suns: list[list[float]], cameras: list[list[float]]) -> WallScorer:
     """The scorer for these inputs, built once per process."""
-    key = (truth, tau_m, tuple(targets), tuple(lit_any), tuple(visible_any))
+    key = (truth, tau_m, tuple(targets), tuple(lit_any), tuple(visible_any), repr(suns), repr(cameras))
     if key not in _WALLS:
-        _WALLS[key] = WallScorer(Path(truth), faces, tau_m, targets, lit_any, visible_any)
+        _WALLS[key] = WallScorer(Path(truth), faces, tau_m, targets, lit_any, visible_any, suns, cameras)
     return _WALLS[key]
 
 
@@ -240,14 +289,11 @@ def misplaced_images(recon: dict[str, Any]) -> int:
     return len(registration_check(recon, DEFAULT_MAX_POSITION_ERROR_M)["misplaced"])
 
 
-def reconstruct_set_task(reconstructor: str, run_dir: str, images: list[str], model_dir: str, how: dict[str, Any],
-                         truth: str, faces: Any, tau_m: float, targets: list[int], lit_any: list[bool],
-                         visible_any: list[bool]) -> dict[str, Any]:
+def reconstruct_set_task(reconstructor: str, run_dir: str, images: list[str], model_dir: str,
+                         how: dict[str, Any]) -> dict[str, Any]:
     """One image set reconstructed together (`how`: the reconstructor's options, route and
-    dense fusion among them) and scored; the covered-sample mask is kept beside the model
-    (covered.npy) for the figure. One thread: the task is one core of the runner."""
+    dense fusion among them). One thread: the task is one core of the runner."""
     from pvt_app.errors import PluginFault
-    from pvt_app.recon.plyio import read_points_ply
     from pvt_app.recon.reconstruct import ReconstructionError, run_reconstructor
 
     out = Path(model_dir)
@@ -257,18 +303,28 @@ def reconstruct_set_task(reconstructor: str, run_dir: str, images: list[str], mo
         recon = {"status": "no model", "problem": str(exc), "registered_images": 0, "points": 0}
     except PluginFault as exc:  # one image set that crashes the reconstructor is a row that says so
         recon = {"status": "plugin fault", "problem": exc.message, "registered_images": 0, "points": 0}
-    ok = recon.get("status") == "ok" and (out / "points.ply").is_file()
-    points = read_points_ply(out / "points.ply") if ok else np.zeros((0, 3))
-    scorer = wall_scorer(truth, faces, tau_m, targets, lit_any, visible_any)
-    scores, hit = scorer.score(points)
-    out.mkdir(parents=True, exist_ok=True)
-    np.save(out / "covered.npy", np.packbits(hit))
     components = recon.get("components")
     return {"images": len(images), "registered": int(recon.get("registered_images", 0)),
             "misplaced": misplaced_images(recon),
             "components": None if components is None else int(components), "points": int(recon.get("points", 0)),
-            "status": recon.get("status"), "problem": recon.get("problem"), "target_area_m2": scorer.target_area_m2,
-            **scores}
+            "status": recon.get("status"), "problem": recon.get("problem")}
+
+
+def score_model_task(model_dir: str, ok: bool, score_dir: str, truth: str, faces: Any, tau_m: float,
+                     targets: list[int], lit_any: list[bool], visible_any: list[bool], suns: list[list[float]],
+                     cameras: list[list[float]]) -> dict[str, Any]:
+    """The wall scores of one model (no points when `ok` is false); the covered-sample
+    mask is kept in `score_dir`/covered.npy for the figure."""
+    from pvt_app.recon.plyio import read_points_ply
+
+    ply = Path(model_dir) / "points.ply"
+    points = read_points_ply(ply) if ok and ply.is_file() else np.zeros((0, 3))
+    scorer = wall_scorer(truth, faces, tau_m, targets, lit_any, visible_any, suns, cameras)
+    scores, hit = scorer.score(points)
+    out = Path(score_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    np.save(out / "covered.npy", np.packbits(hit))
+    return {"target_area_m2": scorer.target_area_m2, "observable_area_m2": scorer.observable_area_m2, **scores}
 
 
 # --- the experiment ---------------------------------------------------------------------------
@@ -279,7 +335,7 @@ def trajectories(project: Project, planners: tuple[str, ...] = DEFAULT_PLANNERS,
                  tau_m: float | None = None, progress: Progress = None, driver: str = "sim",
                  reconstructor: str = "colmap", runner: RunnerOptions | None = None,
                  figure: str | None = None, route: str = "sfm", dense_fusion: str = "pairs",
-                 random_light: str = "lit") -> dict[str, Any]:
+                 random_light: tuple[str, ...] = RANDOM_LIGHT) -> dict[str, Any]:
     """Run the experiment (module docstring) on an opened site; returns the JSON of
     `pvt experiment trajectories`. With a `workdir`, every finished render and model is
     kept in `workdir/tasks` and a rerun resumes; `figure` writes the covered-wall PNG;
@@ -324,7 +380,7 @@ def _plan_all(backends: Backends, planners: tuple[str, ...], trials: int, seed: 
 
 def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed: int, size: tuple[int, int] | None,
                 work: Path, how: dict[str, Any], tau_m: float | None, progress: Progress, runner: RunnerOptions,
-                figure: str | None, started: float, random_light: str) -> dict[str, Any]:
+                figure: str | None, started: float, random_light: tuple[str, ...]) -> dict[str, Any]:
     import hashlib
 
     say = progress or (lambda _m: None)
@@ -344,11 +400,13 @@ def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed
         sets.append({"kind": p.kind, "planner": p.spec, "trial": p.trial, "render": task})
     for trial in range(trials):
         ref = reference[trial]
-        views = random_views(world, plan_images(ref.result), np.random.default_rng([seed, trial]), random_light)
-        key = task_key("render-random", site_hash, project.instance.hash, views, *common)
-        task = Task(key, render_random_task, (site_path, str(ref.path), str(work / "runs" / key), *common, views),
-                    f"render random trial {trial}")
-        sets.append({"kind": "random", "planner": None, "trial": trial, "render": task, "views": views})
+        for light in random_light:
+            views = random_views(world, plan_images(ref.result), np.random.default_rng([seed, trial]), light)
+            key = task_key("render-random", site_hash, project.instance.hash, views, *common)
+            task = Task(key, render_random_task, (site_path, str(ref.path), str(work / "runs" / key), *common, views),
+                        f"render random {light} trial {trial}")
+            sets.append({"kind": "random", "planner": None, "light": light, "trial": trial, "render": task,
+                         "views": views})
     say(f"rendering {len({s['render'].key for s in sets})} image sets on the task runner")
     store = ResultStore(work / "tasks")
     renders = run_tasks([s["render"] for s in sets], store, runner, "renders")
@@ -358,26 +416,36 @@ def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed
     tau = tau_m or _tau(world, reference[0].result, size)
     lit_any = [bool(x) for x in np.asarray(world.lit, bool).any(axis=0).ravel()]
     visible_any = [bool(x) for x in np.asarray(world.visible, bool).any(axis=0).ravel()]
-    scoring = (how, truth, world.faces, tau, targets, lit_any, visible_any)
     recon_tasks = []
     for s, rendered in zip(sets, renders, strict=True):
         run_dir, images = Path(rendered["run"]), rendered["images"]
-        key = task_key("trajectory", backends.reconstructor, files_hash(run_dir, images), sorted(how.items()), tau,
-                       targets, lit_any, visible_any)
+        key = task_key("model", backends.reconstructor, files_hash(run_dir, images), sorted(how.items()))
         recon_tasks.append(Task(key, reconstruct_set_task, (backends.reconstructor, str(run_dir), images,
-                                                            str(work / "models" / key), *scoring),
-                                f"{s['planner'] or 'random'} trial {s['trial']}"))
+                                                            str(work / "models" / key), how),
+                                f"{row_name(s)} trial {s['trial']}"))
     say(f"reconstructing {len({t.key for t in recon_tasks})} image sets on the task runner")
     models = run_tasks(recon_tasks, store, runner, "reconstructions")
-    rows = [{"kind": s["kind"], "planner": s["planner"], "trial": s["trial"], **m, "run": r["run"],
-             "model": str(work / "models" / t.key)}
-            for s, r, t, m in zip(sets, renders, recon_tasks, models, strict=True)]
-    scorer = wall_scorer(truth, world.faces, tau, targets, lit_any, visible_any)
+    suns, cameras = np.asarray(world.sun, float).tolist(), np.asarray(world.cameras, float).tolist()
+    wall = (truth, world.faces, tau, targets, lit_any, visible_any, suns, cameras)
+    score_tasks = []
+    for s, t, m in zip(sets, recon_tasks, models, strict=True):
+        key = task_key("wall-score", t.key, m["status"], truth, *wall[2:])
+        score_tasks.append(Task(key, score_model_task, (str(work / "models" / t.key), m["status"] == "ok",
+                                                        str(work / "scores" / key), *wall),
+                                f"score {row_name(s)} trial {s['trial']}"))
+    scores = run_tasks(score_tasks, store, runner, "scores")
+    rows = [{"kind": s["kind"], "planner": s["planner"], **({"light": s["light"]} if "light" in s else {}),
+             "trial": s["trial"], **m, **sc, "run": r["run"], "model": str(work / "models" / t.key),
+             "covered": str(work / "scores" / st.key / "covered.npy")}
+            for s, r, t, m, st, sc in zip(sets, renders, recon_tasks, models, score_tasks, scores, strict=True)]
+    scorer = wall_scorer(*wall)
     result = {
         "site": project.name, "driver": backends.driver, "reconstructor": backends.reconstructor,
-        "planners": list(planners), "reference": planners[0], "random_light": random_light, "trials": trials, "seed": seed, "tau_m": tau,
+        "planners": list(planners), "reference": planners[0], "random_light": list(random_light), "trials": trials,
+        "seed": seed, "tau_m": tau,
         "pixels": list(size) if size else list(world.site.camera.pixels), **how,
         "target_wall": {"faces": targets, "area_m2": scorer.target_area_m2,
+                        "observable_area_m2": scorer.observable_area_m2,
                         "lit_and_visible_faces": [f for f in targets if scorer.wanted[f]]},
         "trajectories": rows, "medians": medians(rows), "seconds": time.perf_counter() - started,
     }
@@ -393,14 +461,15 @@ def _tau(world: Any, reference: PlanResult, size: tuple[int, int] | None) -> flo
 
 
 def medians(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Per (kind, planner), in row order: the median over trials of each `MEDIAN_FIELDS`
-    (components null when any trial's is)."""
-    groups: dict[tuple[str, str | None], list[dict[str, Any]]] = {}
+    """Per (kind, planner, random light), in row order: the median over trials of each
+    `MEDIAN_FIELDS` (components null when any trial's is)."""
+    groups: dict[tuple[str, str | None, str | None], list[dict[str, Any]]] = {}
     for row in rows:
-        groups.setdefault((row["kind"], row["planner"]), []).append(row)
+        groups.setdefault((row["kind"], row["planner"], row.get("light")), []).append(row)
     out = []
-    for (kind, planner), group in groups.items():
-        stats: dict[str, Any] = {"kind": kind, "planner": planner, "trials": len(group)}
+    for (kind, planner, light), group in groups.items():
+        stats: dict[str, Any] = {"kind": kind, "planner": planner, **({"light": light} if light else {}),
+                                 "trials": len(group)}
         for name in MEDIAN_FIELDS:
             values = [r.get(name) for r in group]
             known = [float(v) for v in values if v is not None]
@@ -420,11 +489,12 @@ def write_figure(result: dict[str, Any], scorer: WallScorer, world: Any, path: P
     panels = []
     for row in result["trajectories"]:
         if row["trial"] == 0:
-            hit = np.unpackbits(np.load(Path(row["model"]) / "covered.npy"), count=n).astype(bool)
-            panels.append((f"{row['planner'] or 'random'} ({row['kind']}): {row['registered']}/{row['images']} "
+            hit = np.unpackbits(np.load(row["covered"]), count=n).astype(bool)
+            panels.append((f"{row_name(row)} ({row['kind']}): {row['registered']}/{row['images']} "
                            f"registered, {row['wall_coverage']:.0%} of the target wall", hit[wall]))
     centre = np.asarray(world.faces.center, float)[:, :2].mean(axis=0)
-    write_bytes_atomic(path, covered_wall_png(samples.points[wall], scorer.target[wall], panels, centre))
+    write_bytes_atomic(path, covered_wall_png(samples.points[wall], scorer.target[wall], panels, centre,
+                                              scorer.observable[wall]))
 
 
 def trajectories_text(result: dict[str, Any]) -> str:
@@ -432,23 +502,25 @@ def trajectories_text(result: dict[str, Any]) -> str:
     tw = result["target_wall"]
     lines = [f"site {result['site']}  trials {result['trials']}  seed {result['seed']}  τ {result['tau_m']:.4g} m  "
              f"reference {result['reference']}",
-             f"target wall: faces {', '.join(map(str, tw['faces']))}, {tw['area_m2']:.1f} m² lit and visible", "",
+             f"target wall: faces {', '.join(map(str, tw['faces']))}, {tw['area_m2']:.1f} m² lit and visible, "
+             f"of which {tw['observable_area_m2']:.1f} m² sunlit and in sight in the truth", "",
              f"{'trajectory':<26} {'trial':>5} {'pictures':>8} {'registered':>10} {'misplaced':>9} {'components':>10} "
-             f"{'covered m²':>10} {'coverage':>8} {'F':>5}"]
+             f"{'covered m²':>10} {'coverage':>8} {'of seen':>8} {'F':>5}"]
 
     def line(name: str, trial: str, r: dict[str, Any]) -> str:
         comp = "n/a" if r["components"] is None else f"{r['components']:g}"
         off = "n/a" if r.get("misplaced") is None else f"{r['misplaced']:g}"
         return (f"{name:<26} {trial:>5} {r['images']:>8g} {r['registered']:>10g} {off:>9} {comp:>10} "
-                f"{r['covered_area_m2']:>10.1f} {r['wall_coverage']:>8.2f} {r['f_score']:>5.2f}")
+                f"{r['covered_area_m2']:>10.1f} {r['wall_coverage']:>8.2f} {r['observable_coverage']:>8.2f} "
+                f"{r['f_score']:>5.2f}")
 
     for r in result["trajectories"]:
-        lines.append(line(f"{r['planner'] or 'random'} ({r['kind']})", str(r["trial"]), r))
+        lines.append(line(f"{row_name(r)} ({r['kind']})", str(r["trial"]), r))
     for r in result["trajectories"]:
         if r["status"] != "ok":
-            lines.append(f"  {r['planner'] or 'random'} trial {r['trial']}: {r['status']}: {r['problem']}")
+            lines.append(f"  {row_name(r)} trial {r['trial']}: {r['status']}: {r['problem']}")
     lines.append("")
     for m in result["medians"]:
-        lines.append(line(f"{m['planner'] or 'random'} ({m['kind']})", "med.", m))
+        lines.append(line(f"{row_name(m)} ({m['kind']})", "med.", m))
     lines.append(f"{result['seconds']:.0f} s")
     return "\n".join(lines)

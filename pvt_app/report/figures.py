@@ -146,22 +146,26 @@ def value_curve_png(world: World, score: PlanScore) -> bytes:
 
 
 def covered_wall_png(points: np.ndarray, target: np.ndarray, panels: list[tuple[str, np.ndarray]],
-                     centre: np.ndarray, max_points: int = 40_000) -> bytes:
+                     centre: np.ndarray, observable: np.ndarray | None = None, max_points: int = 40_000) -> bytes:
     """The covered wall of the §7.1 experiment: per panel row (a title and a covered mask
     over the truth samples `points` [N, 3]), the samples from above and the wall unrolled
-    (azimuth around `centre` [2] × height), coloured covered (green), in the target wall
-    but not covered (orange: observable), or neither (grey)."""
+    (azimuth around `centre` [2] × height), coloured covered (green), in the target wall,
+    sunlit and in sight but not covered (orange), in the target wall but never both sunlit
+    and in sight (purple; `observable` mask, all of the target when not given), or none of
+    these (grey)."""
     points = np.asarray(points, float)
     keep = np.random.default_rng(0).permutation(len(points))[:max_points]  # the same samples in every panel
     xyz, wanted = points[keep], np.asarray(target, bool)[keep]
+    seeable = wanted if observable is None else np.asarray(observable, bool)[keep]
     azimuth = np.degrees(np.arctan2(xyz[:, 1] - centre[1], xyz[:, 0] - centre[0])) % 360
     fig = _figure(11.0, 2.0 + 2.6 * max(1, len(panels)))
     axes = fig.subplots(max(1, len(panels)), 2, squeeze=False)
-    grey, orange, green = (0.78, 0.78, 0.78), (0.95, 0.6, 0.15), (0.1, 0.6, 0.25)
+    grey, purple, orange, green = (0.78, 0.78, 0.78), (0.55, 0.35, 0.7), (0.95, 0.6, 0.15), (0.1, 0.6, 0.25)
     for (title, hit), (top, unrolled) in zip(panels, axes, strict=False):
         hit = np.asarray(hit, bool)[keep]
         for mask, colour, label in ((~hit & ~wanted, grey, "not in the target wall"),
-                                    (~hit & wanted, orange, "observable, not covered"), (hit, green, "covered")):
+                                    (~hit & wanted & ~seeable, purple, "target, never sunlit and in sight"),
+                                    (~hit & seeable, orange, "observable, not covered"), (hit, green, "covered")):
             top.scatter(xyz[mask, 0], xyz[mask, 1], s=0.3, color=colour, label=label, rasterized=True)
             unrolled.scatter(azimuth[mask], xyz[mask, 2], s=0.3, color=colour, rasterized=True)
         top.set_aspect("equal")

@@ -12,7 +12,14 @@ import numpy as np
 import pytest
 
 from pvt_app.cli import main
-from pvt_app.recon.trajectories import medians, misplaced_images, planner_kind, random_views
+from pvt_app.recon.trajectories import (
+    medians,
+    misplaced_images,
+    planner_kind,
+    precision_sample,
+    random_lights,
+    random_views,
+)
 
 TOY_PIXELS, TOY_SEED = "480x360", 1
 
@@ -93,6 +100,23 @@ def test_greedy_specs_are_kind_greedy_whatever_their_options():
     assert planner_kind("tointrep") == planner_kind("ils:objective=model") == "planned"
 
 
+def test_random_light_takes_a_comma_list_of_choices_once_each():
+    assert random_lights("lit,any") == ("lit", "any")
+    assert random_lights(" any , any ") == ("any",)
+    for bad in ("", "lit,dark"):
+        with pytest.raises(Exception, match="--random-light: expected a comma list of lit, any"):
+            random_lights(bad)
+
+
+def test_precision_is_measured_on_all_points_up_to_the_limit_then_on_a_fixed_random_subset():
+    points = np.arange(30.0).reshape(10, 3)
+    assert precision_sample(points, 10) is points
+    drawn = precision_sample(points, 4)
+    assert drawn.shape == (4, 3) and len({tuple(p) for p in drawn}) == 4  # distinct points of the input
+    assert all(any((p == q).all() for q in points) for p in drawn)
+    assert (drawn == precision_sample(points, 4)).all()  # seeded: a rerun scores the same points
+
+
 def test_medians_are_per_kind_and_planner_and_components_stay_null_when_unknown():
     rows = [{"kind": "random", "planner": None, "trial": t, "images": 6, "registered": r, "components": None,
              "covered_area_m2": a, "wall_coverage": a / 10, "f_score": 0.1} for t, (r, a) in enumerate([(1, 1.0),
@@ -100,8 +124,10 @@ def test_medians_are_per_kind_and_planner_and_components_stay_null_when_unknown(
                                                                                                           (2, 2.0)])]
     rows.append({"kind": "planned", "planner": "tointrep", "trial": 0, "images": 6, "registered": 6,
                  "components": 1, "covered_area_m2": 9.0, "wall_coverage": 0.9, "f_score": 0.8})
-    random, planned = medians(rows)
+    rows.append({**rows[0], "light": "any", "registered": 0})
+    random, planned, shaded = medians(rows)
     assert (random["kind"], random["planner"], random["trials"]) == ("random", None, 3)
+    assert (shaded["light"], shaded["trials"], shaded["registered"]) == ("any", 1, 0)  # its own row
     assert random["registered"] == 2 and random["covered_area_m2"] == 2.0 and random["components"] is None
     assert planned["components"] == 1 and planned["wall_coverage"] == 0.9
 
@@ -111,6 +137,7 @@ def test_medians_are_per_kind_and_planner_and_components_stay_null_when_unknown(
     (["--planners", "ils:nosuch=1"], "unknown option 'nosuch' for ils"),
     (["--trials", "0"], "--trials: expected at least 1, got 0"),
     (["--pixels", "64by48"], "--pixels: expected WIDTHxHEIGHT"),
+    (["--random-light", "dark"], "--random-light: expected a comma list of lit, any, got 'dark'"),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, says, capsys, tmp_path):
     assert main(["experiment", "trajectories", "simple-pit", "--workdir", str(tmp_path), *argv]) == 2
@@ -128,15 +155,20 @@ def toy_run(tmp_path_factory):
     site.write_text(TOY_PIT)
     work = root / "work"
     argv = ["experiment", "trajectories", str(site), "--planners", f"{CONNECTED},tointrep", "--trials", "1", "--seed",
-            str(TOY_SEED), "--pixels", TOY_PIXELS, "--workers", "2", "--workdir", str(work), "--json", "-o", str(root / "first.json"),
-            "--figure", str(root / "wall.png")]
+            str(TOY_SEED), "--pixels", TOY_PIXELS, "--random-light", "lit", "--workers", "2", "--workdir", str(work),
+            "--json", "-o", str(root / "first.json"), "--figure", str(root / "wall.png")]
     assert main(argv) == 0
     first = json.loads((root / "first.json").read_text())
     written = (work / "tasks" / "written.jsonl").read_text().splitlines()
     argv[argv.index(str(root / "first.json"))] = str(root / "again.json")
     assert main(argv) == 0
     again = json.loads((root / "again.json").read_text())
-    return SimpleNamespace(root=root, work=work, first=first, again=again, written=written)
+    rescored_at = 2 * first["tau_m"]
+    assert main([*argv[:argv.index("-o")], "-o", str(root / "coarser.json"), "--tau", str(rescored_at)]) == 0
+    coarser = json.loads((root / "coarser.json").read_text())
+    rewritten = (work / "tasks" / "written.jsonl").read_text().splitlines()[len(written):]
+    return SimpleNamespace(root=root, work=work, first=first, again=again, written=written, coarser=coarser,
+                           rewritten=rewritten)
 
 
 def test_on_a_toy_pit_the_planned_trajectories_model_more_wall_than_a_random_set(toy_run):
@@ -151,8 +183,8 @@ def test_on_a_toy_pit_the_planned_trajectories_model_more_wall_than_a_random_set
 def test_the_rows_have_the_issue_fields_and_one_target_wall(toy_run):
     result = toy_run.first
     rows = result["trajectories"]
-    assert [(r["kind"], r["planner"], r["trial"]) for r in rows] == [
-        ("planned", CONNECTED, 0), ("planned", "tointrep", 0), ("random", None, 0)]
+    assert [(r["kind"], r["planner"], r.get("light"), r["trial"]) for r in rows] == [
+        ("planned", CONNECTED, None, 0), ("planned", "tointrep", None, 0), ("random", None, "lit", 0)]
     for row in rows:
         for key in ("images", "registered", "components", "covered_area_m2", "wall_coverage", "f_score"):
             assert key in row
@@ -187,8 +219,17 @@ def test_misplaced_counts_each_image_once_beyond_the_evaluate_limit():
 
 
 def test_a_rerun_in_the_same_work_folder_runs_no_task_again(toy_run):
-    # Three renders and three reconstructions, each kept once; the second run wrote nothing.
-    assert len(toy_run.written) == 6
-    assert (toy_run.work / "tasks" / "written.jsonl").read_text().splitlines() == toy_run.written
+    # Three renders, three reconstructions and three scores, each kept once; the second run
+    # wrote nothing.
+    kinds = sorted(line.split('"key": "')[1].split("-")[0] for line in toy_run.written)
+    assert kinds == ["model"] * 3 + ["render"] * 3 + ["wall"] * 3
     strip = lambda r: {k: v for k, v in r.items() if k != "seconds"}  # noqa: E731
     assert strip(toy_run.again) == strip(toy_run.first)
+
+
+def test_another_tau_rescores_the_kept_models_and_reconstructs_nothing(toy_run):
+    assert len(toy_run.rewritten) == 3 and all('"key": "wall-score-' in line for line in toy_run.rewritten)
+    assert toy_run.coarser["tau_m"] == 2 * toy_run.first["tau_m"]
+    for fine, coarse in zip(toy_run.first["trajectories"], toy_run.coarser["trajectories"], strict=True):
+        assert coarse["model"] == fine["model"] and coarse["registered"] == fine["registered"]
+        assert coarse["covered"] != fine["covered"]  # scored again, at the new τ

@@ -82,3 +82,44 @@ def test_samples_of_a_flat_wall_mesh_give_the_same_area_and_share():
     target = target_wall(wall, np.array([True, True]), LIT, VISIBLE)
     assert wall_coverage(wall, _patch(), TAU, target) == pytest.approx(0.42, abs=0.02)
     assert covered_area_m2(wall, _patch(3 * TAU), TAU) == 0.0
+
+
+def _wall_under_a_ledge():
+    """The flat wall as a 1 mm thick slab (no faces), and a 2 m ledge out from it along
+    z = 2 m, which shades the wall below it from a sun 45° up in front: the samples, the
+    mask of those on the wall's face (−y), and rays over the whole."""
+    import trimesh
+
+    from pvt_app.geometry.rays import RayCaster
+
+    wall = trimesh.creation.box([10, 1e-3, 4], trimesh.transformations.translation_matrix([5, 5e-4, 2]))
+    ledge = trimesh.creation.box([10, 2, 0.02], trimesh.transformations.translation_matrix([5, -1, 2]))
+    mesh = trimesh.util.concatenate([wall, ledge])
+    samples = WallSamples.from_mesh(mesh, None, 0.05)
+    front = np.isclose(samples.points[:, 1], 0.0) & (samples.normal[:, 1] < -0.99)
+    return samples, front, RayCaster(mesh)
+
+
+def test_observable_keeps_the_wall_that_is_sunlit_and_in_sight_of_a_camera():
+    """Sun 45° up in front: the ledge shades the wall below z = 2 m (a ray from height z
+    toward the sun reaches y = −2 m at z + 2 m, under the ledge's 2 m reach until z = 2 m).
+    A camera 20 m in front at 3 m height sees everything above the ledge. So the observable
+    part is the upper half of the wall's 40 m²."""
+    from pvt_app.recon.wall import observable
+
+    samples, front, rays = _wall_under_a_ledge()
+    sun = np.array([[0.0, -1.0, 1.0]]) / np.sqrt(2)
+    camera = np.array([[5.0, -20.0, 3.0]])
+    seen = observable(samples, front, rays, sun, camera)
+    assert seen.sum() / front.sum() == pytest.approx(0.5, abs=0.02)
+    assert np.all(samples.points[seen, 2] > 1.98) and np.all(samples.points[front & ~seen, 2] < 2.02)
+    # a second, low sun (rising 0.1 m a metre) passes under the ledge's edge and lights the
+    # wall below z = 1.8 m; the camera sees below z = 1.89 m under the ledge: 95 % observable
+    low = np.array([[0.0, -1.0, 0.1]]) / np.linalg.norm([0.0, -1.0, 0.1])
+    both = observable(samples, front, rays, np.vstack([sun, low]), camera)
+    assert both.sum() / front.sum() == pytest.approx(0.95, abs=0.02) and np.all(both[seen])
+    # a camera behind the wall, or a sun behind it, observes nothing
+    assert not observable(samples, front, rays, sun, np.array([[5.0, 20.0, 3.0]])).any()
+    assert not observable(samples, front, rays, -sun, camera).any()
+    # only the samples asked about
+    assert not observable(samples, np.zeros_like(front), rays, sun, camera).any()
