@@ -438,19 +438,20 @@ def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed
              "trial": s["trial"], **m, **sc, "run": r["run"], "model": str(work / "models" / t.key),
              "covered": str(work / "scores" / st.key / "covered.npy")}
             for s, r, t, m, st, sc in zip(sets, renders, recon_tasks, models, score_tasks, scores, strict=True)]
-    scorer = wall_scorer(*wall)
     result = {
         "site": project.name, "driver": backends.driver, "reconstructor": backends.reconstructor,
         "planners": list(planners), "reference": planners[0], "random_light": list(random_light), "trials": trials,
         "seed": seed, "tau_m": tau,
         "pixels": list(size) if size else list(world.site.camera.pixels), **how,
-        "target_wall": {"faces": targets, "area_m2": scorer.target_area_m2,
-                        "observable_area_m2": scorer.observable_area_m2,
-                        "lit_and_visible_faces": [f for f in targets if scorer.wanted[f]]},
+        # every score task measured the same wall: the areas are any row's (no scorer built here
+        # unless a figure needs one: with more workers than one it would be built once more)
+        "target_wall": {"faces": targets, "area_m2": scores[0]["target_area_m2"],
+                        "observable_area_m2": scores[0]["observable_area_m2"],
+                        "lit_and_visible_faces": [f for f in targets if lit_any[f] and visible_any[f]]},
         "trajectories": rows, "medians": medians(rows), "seconds": time.perf_counter() - started,
     }
     if figure:
-        write_figure(result, scorer, world, Path(figure))
+        write_figure(result, wall_scorer(*wall), world, Path(figure))
     return result
 
 
