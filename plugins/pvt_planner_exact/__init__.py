@@ -26,7 +26,7 @@ from pvt_app.optwind.instance import Instance
 from pvt_app.optwind.plan import Plan, Stop
 from pvt_app.optwind.value import score_plan
 
-from .model import ExactModel
+from .model import ExactModel, OutOfTime
 from .revisits import Copies, order_copies, with_copies
 
 DEFAULT_TIME_LIMIT_S = 60.0
@@ -34,8 +34,9 @@ DEFAULT_WARM_START = "ils"
 WARM_SHARE = 0.25  # of the time limit, at most, for the warm start
 WARM_ILS_ITERATIONS = 300  # an iteration budget keeps the warm start (and so exact) reproducible
 MIN_SOLVE_S = 0.5  # even past the limit, time to read the warm start back as a solution
-# Building the model is quadratic in nodes and does not watch the clock: on fig-3-5-pit
-# (1,200 nodes) it took minutes against a 30 s limit. A few hundred nodes is what it is for.
+# Building the model is quadratic in nodes (it stops when the clock runs out, returning the
+# best plan known, but then it proves nothing): a few hundred nodes is what it is for; on
+# fig-3-5-pit (1,200 nodes) the build alone took minutes.
 DEFAULT_MAX_NODES = 600
 LARGE_PLANNER = "ils"  # its plan above max_nodes
 REVISIT_BOUND_S = 5.0  # bounds.best_bound's time when the model's own bound does not hold
@@ -57,7 +58,7 @@ class ExactPlanner:
     )
 
     def plan(self, instance: Instance, request: PlanRequest) -> Plan:
-        clock = time.perf_counter()
+        clock = _now()
         limit = int(request.options.get("max_nodes", DEFAULT_MAX_NODES))
         if len(instance.nodes) > limit:
             if request.options.get("above_max_nodes", "bound") == "refuse" or request.locked:
@@ -79,12 +80,16 @@ class ExactPlanner:
                 warm = Plan(known.witness, planner="walk search")  # the walk the bound came from
             if warm is not None and _value(instance, warm) >= known.J - 1e-9:
                 return _met_by(instance, request, warm, known, clock)
-        model = ExactModel(copies.instance if copies else instance, request.locked)
-        if copies is not None:
-            order_copies(model, copies)
+        try:
+            model = ExactModel(copies.instance if copies else instance, request.locked, _build_stop(request, clock))
+            if copies is not None:
+                order_copies(model, copies)
+        except OutOfTime:
+            return _best_known(instance, request, warm, known, copies, clock,
+                               "the time ran out while building the CP-SAT model")
         seed = None if warm is None else (copies.there(warm.stops) if copies else warm.stops)
         hinted = seed is not None and model.hint(seed)
-        solver = _solver(request, time.perf_counter() - clock)
+        solver = _solver(request, _now() - clock)
         with _stop_when_cancelled(solver, request.cancelled):
             status = solver.solve(model.model, _Progress(request, model.units))
         meta = _meta(solver, status, model, request.options.get("warm_start") if hinted else None)
@@ -104,6 +109,7 @@ class ExactPlanner:
             # CP-SAT ran out of time before it even read the hint back (a large model on a
             # loaded machine): the warm start is still the best plan known, so return it.
             stops, meta["plan_from"] = warm.stops, "warm start (CP-SAT found no solution in time)"
+            _bound_beside(meta, instance, warm, known)
         return Plan(stops, planner=self.name, meta=meta)
 
     def _beyond_the_model(self, instance: Instance, request: PlanRequest, clock: float) -> Plan:
@@ -113,7 +119,7 @@ class ExactPlanner:
         limit = float(request.time_limit_s or DEFAULT_TIME_LIMIT_S)
         plan = _sub_plan(instance, request, LARGE_PLANNER, limit / 2)
         J = score_plan(instance, plan).J if plan is not None and score_plan(instance, plan).feasible else 0.0
-        left = limit - (time.perf_counter() - clock)
+        left = limit - (_now() - clock)
         bound = best_bound(instance, max(left, MIN_SOLVE_S), lower_J=J)
         bound_J = max(bound.J, J)
         meta: dict[str, Any] = {
@@ -122,10 +128,52 @@ class ExactPlanner:
             "objective_J": J, "bound_J": bound_J, "gap_pct": gap_pct(J, bound_J),
             "bound_source": bound.source,
             "plan_from": f"{LARGE_PLANNER} (the instance has more than max_nodes nodes: no CP-SAT route model)",
-            "wall_s": round(time.perf_counter() - clock, 3),
+            "wall_s": round(_now() - clock, 3),
         }
         stops = plan.stops if plan is not None and J > 0 else ()
         return Plan(stops, planner=self.name, meta=meta)
+
+
+def _now() -> float:
+    """The planner's clock (one place, so that tests can move it)."""
+    return time.perf_counter()
+
+
+def _build_stop(request: PlanRequest, clock: float) -> Callable[[], bool]:
+    """When the model build must give up: once too little of the limit is left for the
+    solver to read a plan back (MIN_SOLVE_S), or when the caller cancels."""
+    deadline = clock + float(request.time_limit_s or DEFAULT_TIME_LIMIT_S) - MIN_SOLVE_S
+    cancelled = request.cancelled
+    return lambda: _now() > deadline or (cancelled is not None and cancelled())
+
+
+def _best_known(instance: Instance, request: PlanRequest, warm: Plan | None, known: Bound | None,
+                copies: Copies | None, clock: float, why: str) -> Plan:
+    """No CP-SAT search ran (`why`): the best plan known (the warm start, or the walk the
+    bound came from), beside the best bound known that holds for every plan. OPTIMAL only
+    where the plan meets that bound."""
+    plan = warm if warm is not None and score_plan(instance, warm).feasible else None
+    meta: dict[str, Any] = {
+        "status": "UNKNOWN", "status_note": f"no CP-SAT search: {why}", "nodes": len(instance.nodes),
+        "warm_start": None if plan is None else (plan.planner or request.options.get("warm_start")),
+        "revisits": _revisits_note(instance, copies),
+        "plan_from": f"warm start ({why})" if plan is not None else f"nothing ({why}, and no warm start)",
+    }
+    _bound_beside(meta, instance, plan, known)
+    meta["wall_s"] = round(_now() - clock, 3)
+    stops = without_idle_images(instance, plan.stops) if plan is not None else ()
+    return Plan(stops, planner="exact", meta=meta)
+
+
+def _bound_beside(meta: dict[str, Any], instance: Instance, plan: Plan | None, known: Bound | None) -> None:
+    """A plan CP-SAT did not find: its value and a bound over every plan (`known`, else the
+    routing-free one, which costs no search); OPTIMAL where they meet (a proof)."""
+    J = 0.0 if plan is None else _value(instance, plan)
+    bound = known if known is not None else routing_free(instance)
+    meta.update(objective_J=J, bound_J=max(bound.J, J), gap_pct=gap_pct(J, max(bound.J, J)), bound_source=bound.source)
+    if J >= bound.J - 1e-9:
+        meta["status"] = "OPTIMAL"
+        meta["status_note"] = "the plan meets an upper bound over every plan (pvt_app.optwind.bounds)"
 
 
 def _solver(request: PlanRequest, spent_s: float) -> cp_model.CpSolver:
@@ -197,7 +245,7 @@ def _met_by(instance: Instance, request: PlanRequest, warm: Plan, bound: Bound, 
         "objective_J": J, "bound_J": max(bound.J, J), "gap_pct": 0.0, "bound_source": bound.source,
         "status_note": "the warm start meets an upper bound over every plan (pvt_app.optwind.bounds)",
         "revisits": _revisits_note(instance, None), "plan_from": "warm start (proven optimal by the bound)",
-        "wall_s": round(time.perf_counter() - clock, 3),
+        "wall_s": round(_now() - clock, 3),
     }
     return Plan(without_idle_images(instance, warm.stops), planner="exact", meta=meta)
 

@@ -238,10 +238,26 @@ class _Walk:
     twice: set[int] = field(default_factory=set)
 
 
-class ExactModel:
-    """Builds the CP-SAT model; `stops(solver)` reads a plan back out of a solution."""
+class OutOfTime(Exception):
+    """The model was left unfinished: `stop()` said so between two of its parts. Private to
+    this plugin: the planner catches it and returns the best plan it already has."""
 
-    def __init__(self, inst: Instance, locked: tuple[Stop, ...] = ()) -> None:
+
+CHECK_EVERY = 256  # arcs or views between two looks at the clock in the long loops
+
+
+class ExactModel:
+    """Builds the CP-SAT model; `stops(solver)` reads a plan back out of a solution.
+
+    `stop` (optional) is asked between node groups and constraint families while building;
+    once it says True the build raises OutOfTime. Everything lives on this object, so a
+    build stopped half way leaves nothing behind: the next one starts from scratch.
+    """
+
+    def __init__(self, inst: Instance, locked: tuple[Stop, ...] = (),
+                 stop: Callable[[], bool] | None = None) -> None:
+        self._give_up = stop
+        self._on_time()
         self.inst = inst
         self.scale = choose_scale(inst)
         self.model = cp_model.CpModel()
@@ -249,10 +265,19 @@ class ExactModel:
         self.faces = face_models(inst, self.views)
         self.locked = _locked_faces(inst, locked)
         self.units = score_units([x for f in self.faces.values() for x in (f.first, f.pair)])
+        self._on_time()
         self.route = self._route()
+        self._on_time()
         self._variables()
+        self._on_time()
         self._value()
+        self._on_time()
         self._schedule()
+
+    def _on_time(self, count: int = 0) -> None:
+        """Raise OutOfTime if `stop` says so (asked every CHECK_EVERY-th `count` only)."""
+        if self._give_up is not None and count % CHECK_EVERY == 0 and self._give_up():
+            raise OutOfTime
 
     # -- which nodes, which windows ---------------------------------------------------
     def _route(self) -> Route:
@@ -262,7 +287,8 @@ class ExactModel:
         self.shortest_ticks = shortest(self.travel_ticks)
         self.shortest_m = shortest(self.inst.dist)
         route = Route([], {}, {}, {})
-        for n in sorted({v.node for v in self.views} | set(self.locked)):
+        for k, n in enumerate(sorted({v.node for v in self.views} | set(self.locked))):
+            self._on_time(k)
             window = self._window(n)
             if window is not None:
                 route.nodes.append(n)
@@ -321,6 +347,7 @@ class ExactModel:
         self.start = {n: m.new_int_var(route.earliest[n], route.latest[n], f"start_{n}") for n in route.nodes}
         self_pair_views = {i for f in self.faces.values() for g in f.self_pairs for i in f.groups[g]}
         for i, v in enumerate(self.views):
+            self._on_time(i)
             if v.node not in kept:
                 continue
             self.view_vars[i] = m.new_bool_var(f"image_{v.node}_{v.face}")
@@ -331,7 +358,8 @@ class ExactModel:
         self.at_node: dict[int, list[int]] = {n: [] for n in route.nodes}
         for i in self.view_vars:
             self.at_node[self.views[i].node].append(i)
-        for n in route.nodes:
+        for k, n in enumerate(route.nodes):
+            self._on_time(k)
             if n in self.locked:
                 self._lock(n)
             else:  # a stop images something
@@ -359,6 +387,7 @@ class ExactModel:
         """Every indicator equals what it stands for, so any solution's objective is its J."""
         objective = []
         for face, fm in sorted(self.faces.items()):
+            self._on_time()
             seen = self._any([self.view_vars[i] for i in self._face_views(face)], f"seen_{face}")
             if seen is None:
                 continue
@@ -434,8 +463,11 @@ class ExactModel:
         self.arc_vars: dict[tuple[int, int], cp_model.IntVar] = {}
         self.arc_metres: list[tuple[cp_model.IntVar, int]] = []
         self.arc_ticks: list[tuple[cp_model.IntVar, int]] = []
+        self._on_time()
         self._depot_arcs()
+        self._on_time()
         self._node_arcs()
+        self._on_time()
         if self.arcs:
             m.add_circuit(self.arcs)
         else:  # not even the empty plan reaches the end position
@@ -492,6 +524,7 @@ class ExactModel:
             for visited in self.visited.values():  # or zero-time loops could float free
                 m.add_implication(visited, home.negated())
         for k, n in enumerate(self.route.nodes, start=1):
+            self._on_time(k)
             position = inst.nodes[n].position
             self.arcs.append((k, k, self.visited[n].negated()))
             if math.isfinite(inst.dist[start, position]):
@@ -521,12 +554,19 @@ class ExactModel:
         )
 
     def _node_arcs(self) -> None:
-        """Arcs between nodes that can follow each other in time and within the distance."""
-        for a, b in np.argwhere(self._possible_arcs()):
-            n, k = self.route.nodes[a], self.route.nodes[b]
-            pn, pk = self.inst.nodes[n].position, self.inst.nodes[k].position
-            travel = self.travel(pn, pk)
-            lit = self._arc(int(a) + 1, int(b) + 1, self.metres(pn, pk), travel, f"go_{n}_{k}")
+        """Arcs between nodes that can follow each other in time and within the distance.
+
+        Quadratic in nodes (127k arcs on gale-pit): the legs are looked up for all arcs at
+        once and the loop runs over plain ints, which halves its time against numpy rows."""
+        rows, cols = np.nonzero(self._possible_arcs())
+        pos = np.array([self.inst.nodes[n].position for n in self.route.nodes], int)
+        ticks = self.travel_ticks[pos[rows], pos[cols]].astype(np.int64).tolist()
+        units = self.metre_units[pos[rows], pos[cols]].astype(np.int64).tolist()
+        nodes = self.route.nodes
+        for count, (a, b, travel, metres) in enumerate(zip(rows.tolist(), cols.tolist(), ticks, units)):
+            self._on_time(count)
+            n, k = nodes[a], nodes[b]
+            lit = self._arc(a + 1, b + 1, metres, travel, f"go_{n}_{k}")
             self.model.add(self.start[k] >= self.depart[n] + travel).only_enforce_if(lit)
 
     def _possible_arcs(self) -> np.ndarray:
@@ -553,8 +593,11 @@ class ExactModel:
             return False
         m = self.model
         used = set(zip([0] + walked.route, walked.route + [0]))
-        for arc, lit in self.arc_vars.items():
-            m.add_hint(lit, arc in used)
+        # one hint per arc (tens of thousands): appended in bulk, as add_hint would one by one
+        arcs = self.arc_vars  # their literals are plain variables (index ≥ 0)
+        hint = m.proto.solution_hint
+        hint.vars.extend(lit.index for lit in arcs.values())
+        hint.values.extend(int(arc in used) for arc in arcs)
         for n, var in self.visited.items():
             m.add_hint(var, n in walked.starts)
         for n, s in walked.starts.items():

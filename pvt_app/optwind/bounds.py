@@ -11,8 +11,8 @@ geometry:
 - `path_relaxation`: a CP-SAT model over the *positions*
   the rover visits, a simple path from the start that pays for driving and imaging time.
   Its dual bound is valid when the solver stops early, so it is a bound at any time limit.
-- `walk_bound`: an exhaustive search over when the rover is where (grid instances with a
-  free end), tight where the path relaxation is loose; its argument is in
+- `walk_bound`: an exhaustive search over when the rover is where (grid instances, with a
+  free end or a named one), tight where the path relaxation is loose; its argument is in
   pvt_app/optwind/walks.py. It claims a bound only when the search finishes.
 
 Why the path relaxation holds for every allowed plan (the argument in full):

@@ -7,8 +7,12 @@ follows the rover in time instead. It searches every walk of a relaxed problem R
 - the rover makes *stays*: at position l from its arrival `a` to a departure `dep ≥ a` it
   chooses (it may wait anywhere, not only for a window), then drives the shortest-path
   distance to the next position at `v_eff`; the total driven is within the budget;
+- with a named end e the walk goes on from its last stay to e: the total driven *and*
+  `d(l, e)` from the last stay l is within the distance budget, and, with a time budget B,
+  leaving the last stay at `dep` it reaches e by B (`dep + d(l, e)/v_eff ≤ B`);
 - images take no time, and a stay takes every valid view of every division whose window
-  [t·Δ, (t+1)·Δ] meets [a, dep] (images must start by the time budget, free end);
+  [t·Δ, (t+1)·Δ] meets [a, dep]; with a time budget B images start by B (free end) or by
+  `B − d(l, e)/v_eff` at position l (named end): that is `last(l)`, and `dep ≤ last(l)`;
 - face p earns `first_p` for one valid view and `pair_p` more for two that make a stereo
   pair by their *view* directions (the relative illumination limit is ignored: more pairs).
 
@@ -21,6 +25,13 @@ table), so R's stay still holds every image start of the plan's, and each lies i
 node's window: R takes every view the plan takes. The plan's J is at most `first_p` per
 face it sees validly plus `pair_p` per face with two taken valid views that pair
 (bounds.py, point 1), which is R's value of the same views. The distance is the plan's.
+With a named end (DESIGN §6: reached within the distance budget, and by the time budget
+if there is one) the plan drives from its last stay at l to e after its last image there,
+which starts no later than R leaves l: R reaches e no later than the plan (the same or a
+shorter leg), so by B, and R's distance with `d(l, e)` is at most the plan's with its last
+leg. Each image of the plan at l starts at some s with `s + service + d(l, e)/v_eff ≤ B`,
+so by `last(l)`: R's stays stay within `last`. (These are the rules of the path relaxation
+in bounds.py, `_usable_nodes` and point 3, without the imaging time.)
 
 Why the search may skip what it skips (each cut keeps a walk at least as good):
 1. Departures only at the arrival or at a division's opening `k·Δ`: between two openings
@@ -35,6 +46,12 @@ Why the search may skip what it skips (each cut keeps a walk at least as good):
 5. A state whose optimistic value — its views, plus everything at every position within
    the remaining distance from its earliest possible arrival on — cannot beat the best
    walk found, or the lower bound the caller proved with a plan.
+
+The cuts hold with a named end as they are: a state that could not reach e (its arrival
+after `last(l)`, or the distance to e beyond the budget) leads to no walk of R, since the
+table is metric, going on first only makes the way to e longer and later; so the search
+drops it, and drives only to positions it can still leave for e. The departures of cut 1
+include an opening at `last(l)` itself, where a view there is still taken.
 
 If the search finishes, the best value found (or the caller's lower bound, if none beats
 it) bounds every plan. If it runs out of time it proves nothing and says so.
@@ -71,8 +88,8 @@ class WalkResult:
 
 
 def applies(inst: Instance) -> bool:
-    """Grid instances with a free end (the search does not plan a way back)."""
-    return not inst.explicit and inst.spec.positions.end is None and inst.n_divisions > 0
+    """Grid instances (with a free end or a named one)."""
+    return not inst.explicit and inst.n_divisions > 0
 
 
 class _Views:
@@ -153,14 +170,20 @@ class _Search:
         length = inst.spec.divisions.length_s  # type: ignore[union-attr]
         self.unit = inst.v_eff * length  # metres per division of driving
         budget = inst.rover.time_budget_s
-        self.horizon = float(inst.n_divisions) if budget is None else min(inst.n_divisions, budget / length)
         self.budget = math.inf if inst.rover.total_distance_m is None else inst.rover.total_distance_m
+        L, end = self.views.L, inst.spec.positions.end
+        # the way on to a named end (metres), and the latest image start at each position (in
+        # divisions): the mission's end, or with a named end the time budget less the drive there
+        self.home = [0.0 if end is None else float(d[l, end]) for l in range(L)]
+        self.last = [float(inst.n_divisions) if budget is None else
+                     min(float(inst.n_divisions), (budget - (0.0 if end is None else self.home[l] / inst.v_eff)) / length)
+                     for l in range(L)]
         self.best = lower_J
         self.deadline = deadline
         self.states = 0
         self.memo: dict[tuple[int, float, float], list[int]] = {}
         self.same: dict[tuple[int, int], list[tuple[float, float]]] = {}
-        L = self.views.L  # each position's others, nearest first
+        # each position's others, nearest first
         self.near = [sorted((float(d[l, m]), m) for m in range(L) if m != l and math.isfinite(d[l, m]))
                      for l in range(L)]
         self.walk: list[tuple[int, float, float]] = []  # the stays before the current one
@@ -182,34 +205,44 @@ class _Search:
         return False
 
     def _reach(self, l: int, a: float, driven: float) -> list[tuple[int, float]]:
+        """Positions the rover can drive to next, leaving at `a`: by their latest image start,
+        and with the way on to the end (if named) still within the distance budget."""
         left, out = self.budget - driven + 1e-9, []
         for leg, m in self.near[l]:
             if leg > left:
                 break
-            if a + leg / self.unit <= self.horizon + EPS:
+            if leg + self.home[m] <= left and a + leg / self.unit <= self.last[m] + EPS:
                 out.append((m, leg))
         return out
+
+    def _tail(self, m: int, lo: float) -> int:
+        """The views a stay at m from `lo` to its latest image start takes."""
+        views, h = self.views, self.last[m]
+        return views.onwards(m, lo) if h >= views.T else views.during(m, lo, h)
+
+    def _can_stay(self, l: int, a: float, driven: float) -> bool:
+        """Arrived at l at `a`: an image can still start here and the end be reached."""
+        return a <= self.last[l] + EPS and driven + self.home[l] <= self.budget + 1e-9
 
     def _visit(self, l: int, a: float, driven: float, seen: int, first: bool = False, depth: int = 0) -> None:
         self.states += 1
         if (self.states % 256 == 1 and time.perf_counter() > self.deadline) or depth > MAX_DEPTH:
             self.out_of_time = True
-        if self.out_of_time or self._dominated(l, a, driven, seen):
+        if self.out_of_time or not self._can_stay(l, a, driven) or self._dominated(l, a, driven, seen):
             return
-        views, h = self.views, self.horizon
-        tail = views.onwards if h >= views.T else lambda m, lo: views.during(m, lo, h)
-        here = seen | tail(l, a)
+        views, h = self.views, self.last[l]
+        here = seen | self._tail(l, a)
         if views.value(here) > self.best + 1e-9:
             self.best = views.value(here)
             self.best_walk = (*self.walk, (l, a, h))
         reach = self._reach(l, a, driven)
         hope = here
         for m, leg in reach:
-            hope |= tail(m, a + leg / self.unit)
+            hope |= self._tail(m, a + leg / self.unit)
         if views.value(hope) <= self.best + 1e-9:
             return  # cut 5
         previous = None if first else seen
-        for dep in [a] + [float(k) for k in range(math.ceil(a - EPS), math.ceil(h - EPS)) if k > a + EPS]:
+        for dep in [a] + [float(k) for k in range(math.ceil(a - EPS), math.floor(h + EPS) + 1) if k > a + EPS]:
             taken = seen | views.during(l, a, dep)
             if taken == previous:
                 continue  # cuts 2 and 3
@@ -217,7 +250,7 @@ class _Search:
             self.walk.append((l, a, dep))
             for m, leg in reach:
                 arrival = dep + leg / self.unit
-                if arrival <= h + EPS:
+                if arrival <= self.last[m] + EPS:
                     self._visit(m, arrival, driven + leg, taken, depth=depth + 1)
             self.walk.pop()
 

@@ -169,11 +169,13 @@ def test_images_at_a_named_end_taken_on_the_way_count_in_the_path_relaxation():
     assert pytest.approx(7.0) == path_relaxation(inst, 5.0).J
 
 
-def tight_grid(seed: int) -> Instance:
+def tight_grid(seed: int, to_end: bool = False) -> Instance:
     """pit-24-tight in small: a division distance budget makes a leg take a good part of a
     division (v_eff = 15 m per division), faces lit in one or two divisions only, a total
     distance budget, images that take no time (so every stop takes all its valid views).
-    Seeds below 16: 3 positions, divisions and faces; from 16 on, 4 of each."""
+    Seeds below 16: 3 positions, divisions and faces; from 16 on, 4 of each. `to_end`: the
+    same draws, then a named end, a distance budget that covers the way there and some, and
+    on odd seeds a time budget by which the rover must be there."""
     size = 3 if seed < 16 else 4
     rng = random.Random(1000 + seed)
     xs = sorted([0.0] + [rng.uniform(-25.0, 25.0) for _ in range(size - 1)]) if size > 3 else \
@@ -183,8 +185,15 @@ def tight_grid(seed: int) -> Instance:
              for _ in range(size)] for _ in range(size)]
     lit = [rng.sample(range(size), rng.choice([1, 2])) for _ in range(size)]  # per face: its divisions
     sun = [[(0.0, 20.0) if t in lit[p] else None for p in range(size)] for t in range(size)]
+    rover: dict[str, float] = {"total_distance_m": rng.uniform(15.0, 15.0 * size)}
+    start, end = rng.randrange(size), None
+    if to_end:
+        end = rng.randrange(size)
+        rover["total_distance_m"] = float(dist[start, end]) + rng.uniform(0.0, 15.0 * size)
+        if seed % 2:
+            rover["time_budget_s"] = rng.uniform(0.4, 1.0) * 1000.0 * size
     return grid_instance(view, sun, dist, division_s=1000.0, speed_mps=1.0, division_distance_m=15.0,
-                         total_distance_m=rng.uniform(15.0, 15.0 * size), start=rng.randrange(size))
+                         start=start, end=end, **rover)
 
 
 TIGHT_SEEDS = [*range(16), *range(17, 23)]  # 16 and 23: the brute force takes 5–20 s
@@ -227,6 +236,76 @@ def test_a_view_reached_as_its_window_closes_counts_in_the_walk_bound():
     assert score_plan(inst, Plan((Stop(inst.node_index(0, 1), (0,)),))).J == 0.5
     walked = walk_bound(inst, 5.0)
     assert walked is not None and walked.J == 0.5
+
+
+END_SEEDS = range(16)
+
+
+@pytest.fixture(scope="module")
+def end_optima():
+    return {seed: brute_force_optimum(tight_grid(seed, to_end=True), max_stops=5, every_valid_view=True)
+            for seed in END_SEEDS}
+
+
+@pytest.mark.parametrize("seed", END_SEEDS)
+def test_the_walk_bound_is_the_optimum_with_a_named_end(seed, end_optima):
+    # the walk must be able to go on to the end within the distance budget, and by the time
+    # budget where there is one (DESIGN §6); images take no time, so R is the problem itself
+    inst = tight_grid(seed, to_end=True)
+    walked = walk_bound(inst, time_limit_s=30.0)
+    assert walked is not None and walked.source == "walk search"
+    assert pytest.approx(end_optima[seed]) == walked.J
+    if walked.J > 0:
+        witness = score_plan(inst, Plan(walked.witness))
+        assert witness.feasible and pytest.approx(walked.J) == witness.J
+    assert end_optima[seed] - 1e-9 <= best_bound(inst, 10.0).J
+
+
+def test_the_named_end_limits_some_of_the_small_grids(end_optima):
+    # on these the same grid with a free end earns more: the end's way back and deadline bite
+    # (otherwise the tests above could not tell a search that forgets the end)
+    freer = [seed for seed in END_SEEDS
+             if end_optima[seed] + 1e-9 < brute_force_optimum(_free_end(tight_grid(seed, to_end=True)),
+                                                               max_stops=5, every_valid_view=True)]
+    assert len(freer) >= 3, freer
+
+
+def _free_end(inst: Instance) -> Instance:
+    from pvt_app.optwind.instance import instance_from_dict
+
+    doc = inst.to_json()
+    doc["positions"]["end"] = None
+    return instance_from_dict(doc)
+
+
+@pytest.mark.parametrize("planner", ["greedy", "tointrep", "ils:iterations=50", "exact"])
+def test_every_planner_stays_under_the_walk_bound_with_a_named_end(planner):
+    for seed in range(0, 16, 3):
+        inst = tight_grid(seed, to_end=True)
+        walked = walk_bound(inst, time_limit_s=30.0)
+        result = run_planner(planner, inst, time_limit_s=5)
+        assert walked is not None and result.score.J <= walked.J + 1e-9
+
+
+@pytest.mark.parametrize("bug", ["no way to the end", "no deadline at the end"])
+def test_a_walk_search_that_forgets_the_end_is_caught(bug, monkeypatch, end_optima):
+    # plant the bug, then look for the seeds where the equality test above would fail
+    import pvt_app.optwind.walks as walks
+
+    real = walks._Search.__init__
+
+    def forgetful(self, inst, *args, **kwargs):  # type: ignore[no-untyped-def]
+        real(self, inst, *args, **kwargs)
+        budget, length = inst.rover.time_budget_s, inst.spec.divisions.length_s
+        free = float(inst.n_divisions) if budget is None else min(float(inst.n_divisions), budget / length)
+        self.last = [free] * len(self.last)
+        if bug == "no way to the end":
+            self.home = [0.0] * len(self.home)
+
+    monkeypatch.setattr(walks._Search, "__init__", forgetful)
+    caught = [seed for seed in END_SEEDS
+              if walk_bound(tight_grid(seed, to_end=True), 30.0).J != pytest.approx(end_optima[seed])]
+    assert caught
 
 
 def test_the_walk_bound_proves_nothing_where_it_does_not_apply_or_runs_out_of_time():

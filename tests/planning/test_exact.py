@@ -4,6 +4,7 @@ and no small plan beats it."""
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 import pytest
@@ -262,3 +263,102 @@ def test_a_plan_that_meets_a_bound_over_every_plan_is_optimal_even_if_cp_sat_sto
     short = {"status": "FEASIBLE", "objective_J": 8.0, "bound_J": 10.0}
     _proved_by_bound(short)
     assert short["status"] == "FEASIBLE" and short["gap_pct"] == pytest.approx(20.0)
+
+
+# ---------------------------------------------------------------------------------------
+# The build watches the clock (no test here is timed: the clock is moved by hand)
+
+
+class LateClock:
+    """A clock for `pvt_planner_exact._now`: 0 for its first `on_time` readings, then far
+    past any time limit."""
+
+    def __init__(self, on_time: int) -> None:
+        self.on_time, self.readings = on_time, 0
+
+    def __call__(self) -> float:
+        self.readings += 1
+        return 0.0 if self.readings <= self.on_time else 1e9
+
+
+def test_a_deadline_passed_before_the_build_returns_the_warm_start_with_a_bound(monkeypatch):
+    import pvt_planner_exact
+
+    from tests.optwind.test_bounds import brute_force_optimum, random_grid
+
+    inst = random_grid(11)  # node copies for revisits; the routing-free bound is above the optimum
+    monkeypatch.setattr(pvt_planner_exact, "_now", LateClock(on_time=1))  # the plan's start only
+    result = run_planner("exact", inst, time_limit_s=10)
+    meta = result.plan.meta
+    assert meta["status"] == "UNKNOWN" and "while building the CP-SAT model" in meta["status_note"]
+    assert meta["plan_from"].startswith("warm start") and meta["warm_start"] == "ils"
+    assert result.score.feasible and result.score.J > 0
+    assert pytest.approx(meta["objective_J"]) == result.score.J
+    # the bound holds for every plan, the optimum included, and is not claimed as met
+    optimum = brute_force_optimum(inst, max_stops=3)
+    assert meta["bound_J"] >= optimum - 1e-9 and meta["bound_J"] > result.score.J + 1e-9
+    assert meta["gap_pct"] > 0
+
+
+def test_out_of_time_while_building_without_a_warm_start_returns_no_plan_and_a_bound(monkeypatch):
+    import pvt_planner_exact
+
+    monkeypatch.setattr(pvt_planner_exact, "_now", LateClock(on_time=1))
+    result = run_planner("exact:warm_start=", random_instance(1), time_limit_s=10)
+    meta = result.plan.meta
+    assert result.plan.stops == () and meta["status"] == "UNKNOWN"
+    assert meta["plan_from"].startswith("nothing") and meta["bound_J"] > 0
+
+
+class StopAt:
+    """A build's `stop`: False for its first `k` looks, True from then on; counts them."""
+
+    def __init__(self, k: float) -> None:
+        self.k, self.looks = k, 0
+
+    def __call__(self) -> bool:
+        self.looks += 1
+        return self.looks > self.k
+
+
+def full_build_checks(inst) -> int:  # type: ignore[no-untyped-def]
+    from pvt_planner_exact.model import ExactModel
+
+    never = StopAt(math.inf)
+    ExactModel(inst, stop=never)
+    return never.looks
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_a_build_stopped_at_any_point_leaves_nothing_behind(seed, monkeypatch):
+    import pvt_planner_exact.model as model
+    from pvt_planner_exact.model import ExactModel, OutOfTime
+
+    monkeypatch.setattr(model, "CHECK_EVERY", 1)  # a look at the clock at every arc and view
+    inst = random_instance(seed)
+    untouched = str(ExactModel(inst).model.proto)  # the model in text form
+    checks = full_build_checks(inst)
+    assert checks > 20  # the build looks often, in every part
+    for k in range(checks):
+        with pytest.raises(OutOfTime):
+            ExactModel(inst, stop=StopAt(k))
+        assert str(ExactModel(inst).model.proto) == untouched
+
+
+def test_a_plan_whose_build_ran_out_of_time_half_way_does_not_spoil_the_next(monkeypatch):
+    import pvt_planner_exact
+    import pvt_planner_exact.model as model
+
+    inst = random_instance(3)
+    fresh = run_planner("exact", inst, time_limit_s=30)
+    assert fresh.plan.meta["status"] == "OPTIMAL"
+    with monkeypatch.context() as patch:
+        patch.setattr(model, "CHECK_EVERY", 1)
+        half = full_build_checks(inst) // 2
+        patch.setattr(pvt_planner_exact, "_now", LateClock(on_time=1 + half))
+        stopped = run_planner("exact", inst, time_limit_s=30)
+    assert stopped.plan.meta["plan_from"] == "warm start (the time ran out while building the CP-SAT model)"
+    assert stopped.score.feasible and stopped.plan.meta["bound_J"] >= fresh.score.J - 1e-9
+    again = run_planner("exact", inst, time_limit_s=30)
+    assert again.plan.meta["status"] == "OPTIMAL"
+    assert again.plan.stops == fresh.plan.stops and pytest.approx(fresh.score.J) == again.score.J
