@@ -175,7 +175,7 @@ def tight_grid(seed: int, to_end: bool = False) -> Instance:
     distance budget, images that take no time (so every stop takes all its valid views).
     Seeds below 16: 3 positions, divisions and faces; from 16 on, 4 of each. `to_end`: the
     same draws, then a named end, a distance budget that covers the way there and some, and
-    on odd seeds a time budget by which the rover must be there."""
+    on odd seeds a time budget by which the rover must be there (enough to drive there)."""
     size = 3 if seed < 16 else 4
     rng = random.Random(1000 + seed)
     xs = sorted([0.0] + [rng.uniform(-25.0, 25.0) for _ in range(size - 1)]) if size > 3 else \
@@ -189,9 +189,9 @@ def tight_grid(seed: int, to_end: bool = False) -> Instance:
     start, end = rng.randrange(size), None
     if to_end:
         end = rng.randrange(size)
-        rover["total_distance_m"] = float(dist[start, end]) + rng.uniform(0.0, 15.0 * size)
-        if seed % 2:
-            rover["time_budget_s"] = rng.uniform(0.4, 1.0) * 1000.0 * size
+        rover["total_distance_m"] = float(dist[start, end]) + rng.uniform(0.0, 10.0 * size)
+        if seed % 2:  # time to drive there (at v_eff, 15 m per 1000 s) and some
+            rover["time_budget_s"] = float(dist[start, end]) / 0.015 + rng.uniform(0.0, 0.5) * 1000.0 * size
     return grid_instance(view, sun, dist, division_s=1000.0, speed_mps=1.0, division_distance_m=15.0,
                          start=start, end=end, **rover)
 
