@@ -303,8 +303,8 @@ def test_a_walk_search_that_forgets_the_end_is_caught(bug, monkeypatch, end_opti
             self.home = [0.0] * len(self.home)
 
     monkeypatch.setattr(walks._Search, "__init__", forgetful)
-    caught = [seed for seed in END_SEEDS
-              if walk_bound(tight_grid(seed, to_end=True), 30.0).J != pytest.approx(end_optima[seed])]
+    found = {seed: walk_bound(tight_grid(seed, to_end=True), 30.0) for seed in END_SEEDS}
+    caught = [seed for seed, bound in found.items() if bound is None or pytest.approx(end_optima[seed]) != bound.J]
     assert caught
 
 
