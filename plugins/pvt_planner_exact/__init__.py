@@ -113,9 +113,9 @@ class ExactPlanner:
         return Plan(stops, planner=self.name, meta=meta)
 
     def _beyond_the_model(self, instance: Instance, request: PlanRequest, clock: float) -> Plan:
-        """Too many nodes for the route model (building it is quadratic and does not watch the
-        clock): the best plan ils finds in half the time, and a bound over every plan from
-        the path relaxation in the rest. OPTIMAL only when the two meet."""
+        """Too many nodes for the route model (building it is quadratic: in the time limit it
+        would prove nothing): the best plan ils finds in half the time, and a bound over every
+        plan from bounds.best_bound in the rest. OPTIMAL only when the two meet."""
         limit = float(request.time_limit_s or DEFAULT_TIME_LIMIT_S)
         plan = _sub_plan(instance, request, LARGE_PLANNER, limit / 2)
         J = score_plan(instance, plan).J if plan is not None and score_plan(instance, plan).feasible else 0.0

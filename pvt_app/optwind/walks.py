@@ -48,8 +48,8 @@ Why the search may skip what it skips (each cut keeps a walk at least as good):
    walk found, or the lower bound the caller proved with a plan.
 
 The cuts hold with a named end as they are: a state that could not reach e (its arrival
-after `last(l)`, or the distance to e beyond the budget) leads to no walk of R, since the
-table is metric, going on first only makes the way to e longer and later; so the search
+after `last(l)`, or the distance to e beyond the budget) leads to no walk of R, since on
+the closure (metric) going on first only makes the way to e longer and later; so the search
 drops it, and drives only to positions it can still leave for e. The departures of cut 1
 include an opening at `last(l)` itself, where a view there is still taken.
 
@@ -173,11 +173,11 @@ class _Search:
         self.budget = math.inf if inst.rover.total_distance_m is None else inst.rover.total_distance_m
         L, end = self.views.L, inst.spec.positions.end
         # the way on to a named end (metres), and the latest image start at each position (in
-        # divisions): the mission's end, or with a named end the time budget less the drive there
+        # divisions): the mission's end, or with a named end the time budget less the drive
+        # there; -inf where the end cannot be reached at all (no stay there is of any use)
         self.home = [0.0 if end is None else float(d[l, end]) for l in range(L)]
-        self.last = [float(inst.n_divisions) if budget is None else
-                     min(float(inst.n_divisions), (budget - (0.0 if end is None else self.home[l] / inst.v_eff)) / length)
-                     for l in range(L)]
+        self.last = [-math.inf if not math.isfinite(home) else float(inst.n_divisions) if budget is None else
+                     min(float(inst.n_divisions), (budget - home / inst.v_eff) / length) for home in self.home]
         self.best = lower_J
         self.deadline = deadline
         self.states = 0

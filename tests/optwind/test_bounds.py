@@ -308,6 +308,14 @@ def test_a_walk_search_that_forgets_the_end_is_caught(bug, monkeypatch, end_opti
     assert caught
 
 
+def test_no_walk_counts_where_the_end_cannot_be_reached():
+    # position 0 sees the face, but no leg leads from it to the end (and no distance budget)
+    inst = grid_instance([[(0.0, 5.0)], [(0.0, 30.0)]], [[(0.0, 10.0)]], [[0.0, None], [None, 0.0]], end=1)
+    assert not score_plan(inst, Plan(())).feasible
+    walked = walk_bound(inst, 5.0)
+    assert walked is not None and walked.J == 0.0
+
+
 def test_the_walk_bound_proves_nothing_where_it_does_not_apply_or_runs_out_of_time():
     assert walk_bound(revisit_instance(), 5.0) is None  # explicit nodes
     assert walk_bound(tight_grid(0), 0.0) is None  # no time: not finished, no claim
