@@ -89,6 +89,11 @@ class ExactPlanner:
                                "the time ran out while building the CP-SAT model")
         seed = None if warm is None else (copies.there(warm.stops) if copies else warm.stops)
         hinted = seed is not None and model.hint(seed)
+        if _build_stop(request, clock)():
+            # the build ended inside the limit's last half second (or the caller cancelled):
+            # a search that short on a model this large does not even read the hint back
+            return _best_known(instance, request, warm, known, copies, clock,
+                               "no time was left for a CP-SAT search once the model was built")
         solver = _solver(request, _now() - clock)
         with _stop_when_cancelled(solver, request.cancelled):
             status = solver.solve(model.model, _Progress(request, model.units))

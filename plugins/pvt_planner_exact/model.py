@@ -472,12 +472,14 @@ class ExactModel:
             m.add_circuit(self.arcs)
         else:  # not even the empty plan reaches the end position
             m.add_bool_or([])
+        self._on_time()
         self._locked_order()
         limit = inst.rover.total_distance_m
         if limit is not None:
             metres = cp_model.LinearExpr.weighted_sum([lit for lit, _ in self.arc_metres],
                                                       [u for _, u in self.arc_metres])
             m.add(metres <= self.scale.units_down(limit))
+        self._on_time()
         self._route_duration()
 
     def _route_duration(self) -> None:

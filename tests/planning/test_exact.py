@@ -362,3 +362,25 @@ def test_a_plan_whose_build_ran_out_of_time_half_way_does_not_spoil_the_next(mon
     again = run_planner("exact", inst, time_limit_s=30)
     assert again.plan.meta["status"] == "OPTIMAL"
     assert again.plan.stops == fresh.plan.stops and pytest.approx(fresh.score.J) == again.score.J
+
+
+def test_a_build_that_ends_too_late_for_a_search_returns_the_best_plan_known(monkeypatch):
+    import pvt_planner_exact
+    from pvt_planner_exact.model import ExactModel
+
+    from tests.optwind.test_bounds import random_grid
+
+    class Unwatched(ExactModel):  # a build that never looks at the clock, so it ends late
+        def __init__(self, inst, locked=(), stop=None):  # type: ignore[no-untyped-def]
+            super().__init__(inst, locked)
+
+    searches: list[object] = []
+    monkeypatch.setattr(pvt_planner_exact, "ExactModel", Unwatched)
+    monkeypatch.setattr(pvt_planner_exact, "_solver", lambda *args: searches.append(args))
+    monkeypatch.setattr(pvt_planner_exact, "_now", LateClock(on_time=1))
+    result = run_planner("exact", random_grid(11), time_limit_s=10)
+    meta = result.plan.meta
+    assert not searches  # no CP-SAT search was started
+    assert meta["plan_from"] == "warm start (no time was left for a CP-SAT search once the model was built)"
+    assert meta["status"] == "UNKNOWN" and result.score.feasible and result.score.J > 0
+    assert meta["bound_J"] >= result.score.J and meta["revisits"].startswith("modelled")
