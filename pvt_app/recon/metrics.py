@@ -99,15 +99,15 @@ def distances_to_mesh(mesh: object, points: np.ndarray, tree: Any = None, k: int
     return np.linalg.norm(closest_on_mesh(mesh, points, tree, k, chunk) - points, axis=1)
 
 
-def distances_to_points(queries: np.ndarray, points: np.ndarray) -> np.ndarray:
+def distances_to_points(queries: np.ndarray, points: np.ndarray, up_to: float = np.inf) -> np.ndarray:
     """Distance [N] from each query [N, 3] to its nearest point in `points` [M, 3]; inf when
-    M = 0."""
+    M = 0, and (a much faster search) wherever it is more than `up_to`."""
     from scipy.spatial import cKDTree
 
     queries = np.asarray(queries, float).reshape(-1, 3)
     if len(points) == 0:
         return np.full(len(queries), np.inf)
-    return cKDTree(np.asarray(points, float)).query(queries, workers=1)[0]
+    return cKDTree(np.asarray(points, float)).query(queries, workers=1, distance_upper_bound=up_to)[0]
 
 
 def f_score(precision: float, recall: float) -> float:

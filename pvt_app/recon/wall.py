@@ -63,7 +63,9 @@ class WallSamples:
 
 def covered(points: np.ndarray, model_points: np.ndarray, tau_m: float) -> np.ndarray:
     """Mask [N]: the sample `points` [N, 3] within 2τ of a model point."""
-    return distances_to_points(points, np.asarray(model_points, float).reshape(-1, 3)) <= 2 * tau_m
+    within = 2 * tau_m  # the search looks no farther (strictly less than its bound: hence nextafter)
+    model = np.asarray(model_points, float).reshape(-1, 3)
+    return distances_to_points(points, model, float(np.nextafter(within, np.inf))) <= within
 
 
 def target_wall(samples: WallSamples, target_faces: np.ndarray, lit: np.ndarray, visible: np.ndarray) -> np.ndarray:
