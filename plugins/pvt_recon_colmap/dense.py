@@ -30,6 +30,7 @@ MIN_TEXTURE_DN = 4.0
 #: Widest disparity search, as a share of the image width: a wider one means the sparse
 #: points disagree.
 MAX_DISPARITY_SHARE = 0.5
+MIN_MATCH_COLUMNS = 16  # fewer columns where the disparity window fits, and the pair is not matched
 #: A pair is not rectified when a camera would turn more than this to the common
 #: orientation: its baseline runs too close to the line of sight for row matching.
 MAX_TURN_DEG = 45.0
@@ -142,12 +143,19 @@ def disparity_range(rect: Rectified, sparse_points: np.ndarray) -> tuple[int, in
     return low, int(np.clip(span, 16, max(widest, 16)))
 
 
+def matchable_columns(width: int, low: int, span: int) -> int:
+    """Columns of the left image where SGBM can try every disparity of [low, low + span)."""
+    return width + min(low, 0) - max(low + span, 0)
+
+
 def match_pair(rect: Rectified, sparse_points: np.ndarray, num_threads: int = 2) -> np.ndarray:
     """Dense disparity [H, W] (px, NaN where no reliable match) of the left rectified image."""
     import cv2
 
     search = disparity_range(rect, sparse_points)
-    if search is None:
+    if search is None or matchable_columns(rect.left.shape[1], *search) < MIN_MATCH_COLUMNS:
+        # OpenCV sizes its buffers by the columns where the whole disparity window fits;
+        # with none (a window near or past the image's width) it asks for a negative size
         return np.full(rect.left.shape, np.nan)
     low, span = search
     cv2.setNumThreads(num_threads)

@@ -10,9 +10,12 @@ import pytest
 from pvt_recon_colmap.dense import (  # noqa: E402
     NotRectifiable,
     PosedImage,
+    Rectified,
     choose_pairs,
     dense_pair,
     fuse,
+    match_pair,
+    matchable_columns,
     rectify,
 )
 from pvt_recon_colmap.pipeline import reconstruct_run  # noqa: E402
@@ -144,3 +147,19 @@ def test_dense_off_writes_the_sparse_model(wall_run):
     assert recon["dense_pairs"] == [] and recon["points"] == recon["sparse_points"]
     assert "CUDA" in recon["dense"]
     assert len(read_points_ply(wall_run / "sparse-model" / "points.ply")) == recon["sparse_points"]
+
+
+def test_a_disparity_window_that_does_not_fit_the_image_matches_nothing_instead_of_crashing():
+    """Sparse points at a disparity of 310 px in 320 px wide pictures: the search window
+    [306, 322) fits in no column (OpenCV then asked for 2⁶⁴ − 671 bytes: seen on a random
+    kings-bowl image set). The pair gives no dense point; a window that fits is matched."""
+    rng = np.random.default_rng(0)
+    left, right = ((rng.random((240, 320)) * 255).astype(np.uint8) for _ in range(2))
+    mask = np.ones((240, 320), bool)
+    rect = Rectified(left, right, mask, mask, np.eye(3), np.zeros(3), 31.0, 100.0, (160.0, 160.0), 120.0)
+    far_right = np.column_stack([np.linspace(15.0, 15.9, 20), np.zeros(20), np.full(20, 10.0)])
+    assert matchable_columns(320, 306, 16) == -2
+    assert np.isnan(match_pair(rect, far_right, num_threads=1)).all()
+    # a tenth of the baseline: the same points at a disparity of 31 px, a window that fits
+    short = Rectified(left, right, mask, mask, np.eye(3), np.zeros(3), 3.1, 100.0, (160.0, 160.0), 120.0)
+    assert matchable_columns(320, 27, 16) > 0 and match_pair(short, far_right, num_threads=1).shape == (240, 320)
