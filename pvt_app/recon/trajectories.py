@@ -30,8 +30,9 @@ For each trial t (0 … trials − 1):
      (assigned to a target face within the faces' band, as the pair experiment assigns
      points to faces) that lie within 2τ of the truth surface, estimated on a seeded
      random `PRECISION_POINTS` of them when there are more (its standard error is then
-     below 0.2 points; the exact distance to the mesh of millions of dense points took
-     longer than the reconstruction); recall is `wall_coverage`;
+     below 0.2 points); recall is `wall_coverage`;
+   - `observable_coverage`: the covered share of the target wall's part sunlit and in
+     sight in the truth (`pvt_app.recon.wall.observable`);
    - `registered`: images in any model; `components`: the models the reconstructor made
      (its `components`, or null when it does not report them).
 
@@ -194,8 +195,7 @@ class WallScorer:
     a model's points: covered area, wall coverage and F at 2τ."""
 
     def __init__(self, truth_path: Path, faces: Any, tau_m: float, targets: list[int], lit_any: list[bool],
-                 visible_any: list[bool], suns: list[list[float]] | None = None,
-                 cameras: list[list[float]] | None = None) -> None:
+                 visible_any: list[bool], suns: list[list[float]], cameras: list[list[float]]) -> None:
         from pvt_app.geometry.rays import RayCaster
         from pvt_app.recon.faces import default_band_m
         from pvt_app.recon.plyio import read_truth_mesh
@@ -209,10 +209,8 @@ class WallScorer:
         self.wanted = wanted & np.asarray(lit_any, bool) & np.asarray(visible_any, bool)  # [F]
         self.target = target_wall(self.samples, wanted, np.asarray(lit_any, bool)[None],
                                   np.asarray(visible_any, bool)[None])
-        # without suns and cameras nothing is known to be unobservable: the whole target
-        self.observable = (self.target if suns is None or cameras is None else
-                           observable(self.samples, self.target, RayCaster(self.mesh), np.asarray(suns, float),
-                                      np.asarray(cameras, float)))
+        self.observable = observable(self.samples, self.target, RayCaster(self.mesh), np.asarray(suns, float),
+                                     np.asarray(cameras, float))
 
     @property
     def observable_area_m2(self) -> float:
@@ -429,7 +427,7 @@ def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed
     wall = (truth, world.faces, tau, targets, lit_any, visible_any, suns, cameras)
     score_tasks = []
     for s, t, m in zip(sets, recon_tasks, models, strict=True):
-        key = task_key("wall-score", t.key, m["status"], truth, *wall[2:])
+        key = task_key("wall-score", t.key, m["status"], truth, tau, targets, lit_any, visible_any, suns, cameras)
         score_tasks.append(Task(key, score_model_task, (str(work / "models" / t.key), m["status"] == "ok",
                                                         str(work / "scores" / key), *wall),
                                 f"score {row_name(s)} trial {s['trial']}"))
