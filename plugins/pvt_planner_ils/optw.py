@@ -271,9 +271,10 @@ def check_locked(route: Route) -> None:
 # Shortening a route without changing its visits: relocate one visit, or reverse a segment
 
 
-def _moves(k: int, window: int) -> np.ndarray:
-    """All relocations and reversals of visits 1..k within `window` places, as index
-    arrays [B, k + 2] into the route (start … end)."""
+def _moves(k: int, window: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """All relocations and reversals of visits 1..k within `window` places: (is_reversal,
+    i, j, index arrays [B, k + 2] into the route start … end). A relocation takes the
+    visit at i to place j; a reversal turns places i < j around."""
     i, j = np.meshgrid(np.arange(1, k + 1), np.arange(1, k + 1), indexing="ij")
     near = (i != j) & (np.abs(i - j) <= window)
     ri, rj = i[near], j[near]
@@ -285,15 +286,36 @@ def _moves(k: int, window: int) -> np.ndarray:
     up = ri < rj
     a, b = ri[up][:, None], rj[up][:, None]
     reverse = np.where((r >= a) & (r <= b), a + b - r, r)
-    return np.concatenate([relocate, reverse])
+    kind = np.concatenate([np.zeros(len(ri), bool), np.ones(len(a), bool)])
+    return kind, np.concatenate([ri, a[:, 0]]), np.concatenate([rj, b[:, 0]]), np.concatenate([relocate, reverse])
 
 
-_MOVES: dict[tuple[int, int], np.ndarray] = {}
+_MOVES: dict[tuple[int, int], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+
+
+def _travel_change(TT: np.ndarray, pts: np.ndarray, kind: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Each move's change of the route's travel time, O(1) per move: the legs it removes
+    and adds (a reversal also turns its inner legs around: prefix sums of both ways)."""
+    p = pts
+    fwd = np.concatenate([[0.0], np.cumsum(TT[p[:-1], p[1:]])])  # fwd[t]: travel start → p[t]
+    back = np.concatenate([[0.0], np.cumsum(TT[p[1:], p[:-1]])])  # the same legs driven backwards
+    with np.errstate(invalid="ignore"):
+        # relocation of the visit at i to place j
+        out_i = TT[p[i - 1], p[i + 1]] - TT[p[i - 1], p[i]] - TT[p[i], p[i + 1]]
+        later = TT[p[j], p[i]] + TT[p[i], p[j + 1]] - TT[p[j], p[j + 1]]
+        earlier = TT[p[j - 1], p[i]] + TT[p[i], p[j]] - TT[p[j - 1], p[j]]
+        relocation = out_i + np.where(j > i, later, earlier)
+        # reversal of places i..j
+        reversal = (TT[p[i - 1], p[j]] + TT[p[i], p[j + 1]] - TT[p[i - 1], p[i]] - TT[p[j], p[j + 1]]
+                    + (back[j] - back[i]) - (fwd[j] - fwd[i]))
+        return np.where(kind, reversal, relocation)
 
 
 def shorten(route: Route, locked: np.ndarray, window: int = 12, rounds: int = 50) -> bool:
     """Apply the best travel-time-reducing feasible move until none is left. Locked visits
-    keep their relative order (moves never pass one locked visit over another)."""
+    keep their relative order (moves never pass one locked visit over another).
+
+    Only the moves that cut travel are built as routes and rescheduled."""
     m = route.m
     changed = False
     for _ in range(rounds):
@@ -305,24 +327,23 @@ def shorten(route: Route, locked: np.ndarray, window: int = 12, rounds: int = 50
             if len(_MOVES) > 64:
                 _MOVES.clear()
             _MOVES[key] = _moves(k, window)
-        idx = _MOVES[key]
+        kind, i, j, idx = _MOVES[key]
         pts = np.asarray(route.pts)
-        routes = pts[idx]
+        delta = _travel_change(m.TT, pts, kind, i, j)
+        better = np.flatnonzero(delta < -1e-7)
+        if not len(better):
+            return changed
+        routes = pts[idx[better]]
+        delta = delta[better]
         if locked.any():
-            routes = routes[_locked_order_kept(routes, locked, pts)]
+            keep = _locked_order_kept(routes, locked, pts)
+            routes, delta = routes[keep], delta[keep]
             if len(routes) == 0:
                 return changed
-        travel = m.TT[routes[:, :-1], routes[:, 1:]].sum(axis=1)
-        base = float(m.TT[pts[:-1], pts[1:]].sum())
-        better = travel < base - 1e-7
-        if not better.any():
-            return changed
-        cand = routes[better]
-        ok, _ = m.schedules(cand)
+        ok, _ = m.schedules(routes)
         if not ok.any():
             return changed
-        t = travel[better][ok]
-        route.pts = cand[ok][int(np.argmin(t))].tolist()
+        route.pts = routes[ok][int(np.argmin(delta[ok]))].tolist()
         route.update()
         changed = True
     return changed

@@ -1,7 +1,8 @@
-"""The route search's O(1) swap test and its parallel restarts (`ils:workers=N`).
+"""The route search's O(1) tests, its moves, and its parallel restarts (`ils:workers=N`).
 
 The swap test (`Route.replacement_table`) must say exactly what rescheduling the swapped
-route says; a run with workers keeps worker 0's plan unless another is better, so with a
+route says, and the shortening step's travel change exactly what summing the moved route's
+legs says; a run with workers keeps worker 0's plan unless another is better, so with a
 seed and an iteration budget it is reproducible and never worse than one worker."""
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from pvt_planner_ils.optw import Route, additive_values
+from pvt_planner_ils.optw import Route, _moves, _travel_change, additive_values, shorten
 from pvt_planner_ils.optw_search import RouteSearch
 from pvt_planner_ils.search import Objective
 
@@ -71,3 +72,31 @@ def test_two_workers_are_reproducible_and_no_worse_than_one():
     runs = [run_planner("ils:iterations=20:workers=2", inst, seed=4) for _ in range(2)]
     assert runs[0].plan.stops == runs[1].plan.stops
     assert runs[0].score.feasible and runs[0].score.J >= one.J
+
+
+@pytest.mark.parametrize("k", [2, 3, 8, 30])
+def test_travel_change_of_every_move_is_the_moved_routes_travel_less_the_old(k):
+    rng = np.random.default_rng(k)
+    travel = rng.random((k + 6, k + 6)) * 10.0  # asymmetric, so reversals count both ways
+    pts = rng.permutation(k + 6)[: k + 2]
+    kind, i, j, idx = _moves(k, window=5)
+    assert kind.any() and not kind.all()
+    routes = pts[idx]
+    summed = travel[routes[:, :-1], routes[:, 1:]].sum(axis=1) - travel[pts[:-1], pts[1:]].sum()
+    np.testing.assert_allclose(_travel_change(travel, pts, kind, i, j), summed, atol=1e-9)
+
+
+@needs_optw
+def test_shorten_keeps_visits_and_rules_and_cuts_travel():
+    search = _search("r202")
+    route = search.construct(power=1.0)
+    route.pts = [route.pts[0], *reversed(route.pts[1:-1]), route.pts[-1]]
+    route.update()
+    if not route.feasible:  # reversed may break windows; then shorten the built route
+        route = search.construct(power=3.0)
+    m = search.m
+    before_pts, before = sorted(route.pts), m.TT[route.pts[:-1], route.pts[1:]].sum()
+    assert shorten(route, search.is_locked)
+    assert route.feasible and sorted(route.pts) == before_pts
+    assert m.TT[route.pts[:-1], route.pts[1:]].sum() < before
+
