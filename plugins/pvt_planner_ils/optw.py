@@ -271,26 +271,30 @@ def check_locked(route: Route) -> None:
 # Shortening a route without changing its visits: relocate one visit, or reverse a segment
 
 
-def _moves(k: int, window: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """All relocations and reversals of visits 1..k within `window` places: (is_reversal,
-    i, j, index arrays [B, k + 2] into the route start … end). A relocation takes the
-    visit at i to place j; a reversal turns places i < j around."""
+def _moves(k: int, window: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All relocations and reversals of visits 1..k within `window` places, as (is_reversal,
+    i, j): a relocation takes the visit at place i to place j, a reversal turns places
+    i < j around."""
     i, j = np.meshgrid(np.arange(1, k + 1), np.arange(1, k + 1), indexing="ij")
     near = (i != j) & (np.abs(i - j) <= window)
     ri, rj = i[near], j[near]
-    r = np.arange(k + 2)[None, :]
-    I, J = ri[:, None], rj[:, None]
-    fwd = np.where((r >= I) & (r < J), r + 1, np.where(r == J, I, r))
-    bwd = np.where((r > J) & (r <= I), r - 1, np.where(r == J, I, r))
-    relocate = np.where(J > I, fwd, bwd)
     up = ri < rj
-    a, b = ri[up][:, None], rj[up][:, None]
-    reverse = np.where((r >= a) & (r <= b), a + b - r, r)
-    kind = np.concatenate([np.zeros(len(ri), bool), np.ones(len(a), bool)])
-    return kind, np.concatenate([ri, a[:, 0]]), np.concatenate([rj, b[:, 0]]), np.concatenate([relocate, reverse])
+    kind = np.concatenate([np.zeros(len(ri), bool), np.ones(int(up.sum()), bool)])
+    return kind, np.concatenate([ri, ri[up]]), np.concatenate([rj, rj[up]])
 
 
-_MOVES: dict[tuple[int, int], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+def _moved(pts: np.ndarray, kind: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """The routes [B, len(pts)] after each move."""
+    r = np.arange(len(pts))[None, :]
+    I, J = i[:, None], j[:, None]
+    later = np.where((r >= I) & (r < J), r + 1, np.where(r == J, I, r))
+    earlier = np.where((r > J) & (r <= I), r - 1, np.where(r == J, I, r))
+    turned = np.where((r >= I) & (r <= J), I + J - r, r)
+    src = np.where(kind[:, None], turned, np.where(J > I, later, earlier))
+    return pts[src]
+
+
+_MOVES: dict[tuple[int, int], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
 
 def _travel_change(TT: np.ndarray, pts: np.ndarray, kind: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
@@ -327,13 +331,13 @@ def shorten(route: Route, locked: np.ndarray, window: int = 12, rounds: int = 50
             if len(_MOVES) > 64:
                 _MOVES.clear()
             _MOVES[key] = _moves(k, window)
-        kind, i, j, idx = _MOVES[key]
+        kind, i, j = _MOVES[key]
         pts = np.asarray(route.pts)
         delta = _travel_change(m.TT, pts, kind, i, j)
         better = np.flatnonzero(delta < -1e-7)
         if not len(better):
             return changed
-        routes = pts[idx[better]]
+        routes = _moved(pts, kind[better], i[better], j[better])
         delta = delta[better]
         if locked.any():
             keep = _locked_order_kept(routes, locked, pts)

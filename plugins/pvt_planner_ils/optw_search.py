@@ -13,7 +13,9 @@ budget (simulated-annealing-like; `anneal` = 0 gives a plain random walk); every
 iterations without a new best, the search goes back to the best. Orienteering routes
 often get stuck in one region of the map, so for the first `explore` part of the budget a
 route that has not improved for `patience` iterations is dropped for a new one grown
-around a random node; afterwards the search intensifies from the best found.
+around a random node, and a regrown route is not sent back to the best (it has until
+`patience` runs out to beat it, in its own region); afterwards the search intensifies
+from the best found.
 """
 
 from __future__ import annotations
@@ -42,6 +44,13 @@ class Tuning:
     anneal: float = 0.005  # temperature at the start, as a share of the best score (0: off)
     explore: float = 0.7  # part of the budget in which stuck routes are regrown
     patience: int = 150  # iterations without improving a route before regrowing it
+
+
+def goes_back_to_best(stale: int, restart: int, settled: bool, regrown: bool) -> bool:
+    """Every `restart` iterations without a new best the search goes back to the best,
+    except while it explores from a regrown route (which keeps its own way until
+    `patience` runs out)."""
+    return stale > 0 and stale % restart == 0 and (settled or not regrown)
 
 
 class RouteSearch:
@@ -216,6 +225,6 @@ class RouteSearch:
             at += strength
             if strength > max(1, int(n_free * tune.shake_share)):
                 strength = 1
-            if stale and stale % self.restart == 0:
+            if goes_back_to_best(stale, self.restart, settled, regrown):
                 route = best.copy()
         return tuple(m.stop(int(p)) for p in best.visits)

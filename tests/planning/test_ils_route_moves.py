@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from pvt_planner_ils.optw import Route, _moves, _travel_change, additive_values, shorten
-from pvt_planner_ils.optw_search import RouteSearch
+from pvt_planner_ils.optw import Route, _moved, _moves, _travel_change, additive_values, shorten
+from pvt_planner_ils.optw_search import RouteSearch, goes_back_to_best
 from pvt_planner_ils.search import Objective
 
 from pvt_app.bench.optw_files import OPTW_DIR_ENV, locate_optw, read_optw
@@ -74,14 +74,22 @@ def test_two_workers_are_reproducible_and_no_worse_than_one():
     assert runs[0].score.feasible and runs[0].score.J >= one.J
 
 
+def test_moves_relocate_and_reverse_as_named():
+    pts = np.arange(6)
+    kind, i, j = np.array([False, False, True]), np.array([1, 3, 1]), np.array([3, 1, 3])
+    assert _moved(pts, kind, i, j).tolist() == [[0, 2, 3, 1, 4, 5], [0, 3, 1, 2, 4, 5], [0, 3, 2, 1, 4, 5]]
+
+
 @pytest.mark.parametrize("k", [2, 3, 8, 30])
 def test_travel_change_of_every_move_is_the_moved_routes_travel_less_the_old(k):
     rng = np.random.default_rng(k)
     travel = rng.random((k + 6, k + 6)) * 10.0  # asymmetric, so reversals count both ways
     pts = rng.permutation(k + 6)[: k + 2]
-    kind, i, j, idx = _moves(k, window=5)
+    kind, i, j = _moves(k, window=5)
     assert kind.any() and not kind.all()
-    routes = pts[idx]
+    routes = _moved(pts, kind, i, j)
+    assert all(sorted(r) == sorted(pts) for r in routes.tolist())  # the same visits, moved
+    assert (routes[:, 0] == pts[0]).all() and (routes[:, -1] == pts[-1]).all()
     summed = travel[routes[:, :-1], routes[:, 1:]].sum(axis=1) - travel[pts[:-1], pts[1:]].sum()
     np.testing.assert_allclose(_travel_change(travel, pts, kind, i, j), summed, atol=1e-9)
 
@@ -100,3 +108,11 @@ def test_shorten_keeps_visits_and_rules_and_cuts_travel():
     assert route.feasible and sorted(route.pts) == before_pts
     assert m.TT[route.pts[:-1], route.pts[1:]].sum() < before
 
+
+
+def test_a_regrown_route_is_not_sent_back_to_the_best_while_exploring():
+    assert goes_back_to_best(30, 30, settled=False, regrown=False)  # before any regrowth: as always
+    assert goes_back_to_best(60, 30, settled=True, regrown=True)  # intensifying: as always
+    assert not goes_back_to_best(30, 30, settled=False, regrown=True)  # exploring a regrown route
+    assert not goes_back_to_best(29, 30, settled=True, regrown=False)
+    assert not goes_back_to_best(0, 30, settled=True, regrown=False)
