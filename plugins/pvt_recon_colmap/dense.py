@@ -32,7 +32,8 @@ MIN_TEXTURE_DN = 4.0
 MAX_DISPARITY_SHARE = 0.5
 MIN_MATCH_COLUMNS = 16  # fewer columns where the disparity window fits, and the pair is not matched
 #: A pair is not rectified when a camera would turn more than this to the common
-#: orientation: its baseline runs too close to the line of sight for row matching.
+#: orientation: its baseline runs too close to the line of sight for row matching (the
+#: default; `pvt reconstruct --dense-max-turn` sets another).
 MAX_TURN_DEG = 45.0
 
 
@@ -78,9 +79,10 @@ class Rectified:
         return self.origin + rel @ self.world_from_rect.T
 
 
-def rectify(first: PosedImage, second: PosedImage, K: np.ndarray) -> Rectified:
+def rectify(first: PosedImage, second: PosedImage, K: np.ndarray, max_turn_deg: float = MAX_TURN_DEG) -> Rectified:
     """Warp two posed images to a common orientation with horizontal epipolar lines; the
-    first becomes the left image (the rectified x axis points from it to the second)."""
+    first becomes the left image (the rectified x axis points from it to the second).
+    NotRectifiable when either camera would turn more than `max_turn_deg` to it."""
     import cv2
 
     images = [_read_grey(p.path) for p in (first, second)]
@@ -97,7 +99,7 @@ def rectify(first: PosedImage, second: PosedImage, K: np.ndarray) -> Rectified:
     f = float(K[0, 0])
     rect_from_cam = [world_from_rect.T @ p.rotation for p in (first, second)]
     turn = max(np.degrees(np.arccos(np.clip(r[2, 2], -1, 1))) for r in rect_from_cam)
-    if turn > MAX_TURN_DEG:
+    if turn > max_turn_deg:
         raise NotRectifiable(f"the baseline runs within {90 - turn:.0f}° of a line of sight")
     # Column origins that put each camera's optical axis at the image centre; one row origin.
     axes = [r[:, 2] for r in rect_from_cam]
@@ -191,11 +193,11 @@ def _lands_in(mask: np.ndarray, disparity: np.ndarray) -> np.ndarray:
 
 
 def dense_pair(first: PosedImage, second: PosedImage, K: np.ndarray, sparse_points: np.ndarray,
-               num_threads: int = 2, stride: int = 1) -> np.ndarray:
+               num_threads: int = 2, stride: int = 1, max_turn_deg: float = MAX_TURN_DEG) -> np.ndarray:
     """World points [N, 3] of one pair's dense match (every `stride`-th pixel each way)."""
     if (second.center - first.center) @ first.rotation[:, 0] < 0:
         first, second = second, first  # keep the rectified pictures upright: left is left
-    rect = rectify(first, second, K)
+    rect = rectify(first, second, K, max_turn_deg)
     disparity = match_pair(rect, sparse_points, num_threads)
     if stride > 1:
         keep = np.full(disparity.shape, False)
@@ -243,8 +245,8 @@ def fuse(clouds: list[np.ndarray], voxel_m: float) -> np.ndarray:
 
 
 def pair_clouds(images: dict[str, PosedImage], K: np.ndarray, pairs: list[tuple[str, str]],
-                sparse_of: dict[tuple[str, str], np.ndarray], num_threads: int = 2,
-                stride: int = 1) -> tuple[dict[tuple[str, str], np.ndarray], list[dict[str, object]]]:
+                sparse_of: dict[tuple[str, str], np.ndarray], num_threads: int = 2, stride: int = 1,
+                max_turn_deg: float = MAX_TURN_DEG) -> tuple[dict[tuple[str, str], np.ndarray], list[dict[str, object]]]:
     """Each pair's dense points [N, 3] (pairs with none left out) and one record per pair:
     `images`, `points` or the `skipped` reason. `sparse_of[pair]`: the sparse points both
     images see (bounds the disparity search)."""
@@ -252,7 +254,7 @@ def pair_clouds(images: dict[str, PosedImage], K: np.ndarray, pairs: list[tuple[
     records: list[dict[str, object]] = []
     for a, b in pairs:
         try:
-            cloud = dense_pair(images[a], images[b], K, sparse_of[(a, b)], num_threads, stride)
+            cloud = dense_pair(images[a], images[b], K, sparse_of[(a, b)], num_threads, stride, max_turn_deg)
         except NotRectifiable as exc:
             records.append({"images": [a, b], "points": 0, "skipped": str(exc)})
             continue

@@ -25,6 +25,7 @@ from pvt_app.files.atomic import write_json_atomic
 from pvt_app.recon.align import Similarity, align_poses, align_poses_robust, pose_errors
 from pvt_app.recon.plyio import write_points_ply
 from pvt_app.recon.runfile import Capture, Run, load_run
+from pvt_recon_colmap.dense import MAX_TURN_DEG
 
 PATCHMATCH_NOTE = ("COLMAP's dense PatchMatch stereo needs a CUDA build, which the CPU pycolmap wheel is not; "
                    "the dense points here come from OpenCV semi-global matching of posed image pairs instead")
@@ -39,7 +40,7 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
                     max_image_size: int = -1, max_features: int = 4096, quiet: bool = True,
                     also_known_poses: bool = False, dense: bool = True, dense_stride: int = 1,
                     wide_baseline: bool = False, pose_sigma_m: float | None = None, dense_fusion: str = "pairs",
-                    min_views: int = 1) -> dict[str, Any]:
+                    min_views: int = 1, dense_max_turn_deg: float = MAX_TURN_DEG) -> dict[str, Any]:
     """Reconstruct the captures of a run (all, or those whose image names are in `images`);
     `route` is `sfm` (incremental mapping, then alignment to the rover poses), `sfm-priors`
     (incremental mapping with the recorded positions as pose priors, σ `pose_sigma_m` or the
@@ -52,7 +53,9 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
     poses into `out_dir/known-poses/`. `dense`: match posed image pairs densely on the CPU
     (`pvt_recon_colmap.dense`; every `dense_stride`-th pixel each way), the pairs' clouds
     merged by voxel (`dense_fusion` `pairs`) or each point kept only when `min_views` other
-    images' depth maps agree (`multi-view`, `pvt_recon_colmap.multiview`). `wide_baseline`:
+    images' depth maps agree (`multi-view`, `pvt_recon_colmap.multiview`); a pair is matched
+    only when neither camera turns more than `dense_max_turn_deg` to rectify it (a baseline
+    closer to the line of sight than 90° minus that is left out). `wide_baseline`:
     affine-shape SIFT with domain-size pooling and guided matching, COLMAP's advice for
     pictures far apart in angle. Returns the `recon.json` dict."""
     import pycolmap
@@ -70,7 +73,9 @@ def reconstruct_run(run_dir: str | Path, out_dir: str | Path, route: str = "sfm"
         raise InputError(None, "--dense-fusion", f"expected one of {', '.join(FUSIONS)}, got {dense_fusion!r}")
     if min_views < 1:
         raise InputError(None, "--min-views", f"expected a whole number of views >= 1, got {min_views}")
-    dense_options = DenseOptions(dense, dense_stride, dense_fusion, min_views)
+    if not 0 < dense_max_turn_deg < 90:
+        raise InputError(None, "--dense-max-turn", f"expected degrees between 0 and 90, got {dense_max_turn_deg}")
+    dense_options = DenseOptions(dense, dense_stride, dense_fusion, min_views, float(dense_max_turn_deg))
     if pose_sigma_m is not None and not pose_sigma_m >= 0:
         raise InputError(None, "--pose-sigma", f"expected metres >= 0, got {pose_sigma_m}")
     started = time.perf_counter()
@@ -361,12 +366,13 @@ def camera_poses(model: Any) -> dict[str, tuple[np.ndarray, np.ndarray]]:
 @dataclass(frozen=True)
 class DenseOptions:
     """The dense step: on or off, every `stride`-th pixel, `fusion` `pairs` or `multi-view`
-    with `min_views` other views agreeing."""
+    with `min_views` other views agreeing, pairs rectified with turns up to `max_turn_deg`."""
 
     on: bool
     stride: int = 1
     fusion: str = "pairs"
     min_views: int = 1
+    max_turn_deg: float = MAX_TURN_DEG
 
 
 @dataclass
@@ -422,7 +428,8 @@ def _finish(run: Run, captures: list[Capture], models: list[Any], out: Path, rou
         "format": "pvt-model/1", "run": str(run.root.resolve()), "site": run.site or None, "route": route,
         "reconstructor": "colmap", "pycolmap": pycolmap.__version__, "input_images": len(captures),
         "dense": PATCHMATCH_NOTE if dense.on else SPARSE_NOTE,
-        "dense_fusion": {"fusion": dense.fusion, "min_views": dense.min_views} if dense.on else None,
+        "dense_fusion": {"fusion": dense.fusion, "min_views": dense.min_views, "max_turn_deg": dense.max_turn_deg}
+        if dense.on else None,
     }
     by_name = {c.image: c for c in captures}
     noise = (recorded_sigma(run), recorded_heading_deg(run))
@@ -455,7 +462,7 @@ def _finish(run: Run, captures: list[Capture], models: list[Any], out: Path, rou
         colors.append(np.array([pt.color for pt in part.model.points3D.values()]).reshape(-1, 3))
         if dense.on:
             begun = time.perf_counter()
-            cloud, done, counts = _dense(run, part.model, num_threads, dense.stride, dense.fusion, dense.min_views)
+            cloud, done, counts = _dense(run, part.model, num_threads, dense)
             for key in fusion_counts:
                 fusion_counts[key] += counts[key]
             dense_s += time.perf_counter() - begun
@@ -539,8 +546,8 @@ def model_status(points: int, centers: np.ndarray) -> tuple[str, str | None]:
     return "no points", "no point could be triangulated from the registered images"
 
 
-def _dense(run: Run, model: Any, num_threads: int, stride: int,
-           fusion: str = "pairs", min_views: int = 1) -> tuple[np.ndarray, list[dict[str, Any]], dict[str, int]]:
+def _dense(run: Run, model: Any, num_threads: int,
+           dense: DenseOptions) -> tuple[np.ndarray, list[dict[str, Any]], dict[str, int]]:
     """Dense points of a posed model (site frame), the record of each pair matched, and (multi-
     view fusion) how many candidate points there were and how many other views confirmed."""
     from pvt_recon_colmap.dense import PosedImage, choose_pairs, fuse, pair_clouds
@@ -559,11 +566,11 @@ def _dense(run: Run, model: Any, num_threads: int, stride: int,
     sparse_of = {pair: np.array(xyz) for pair, xyz in shared.items()}
     pairs = choose_pairs(poses, sparse_of)
     images = {name: PosedImage(run.root / name, c, r) for name, (c, r) in poses.items()}
-    clouds, records = pair_clouds(images, K, pairs, sparse_of, num_threads, stride)
+    clouds, records = pair_clouds(images, K, pairs, sparse_of, num_threads, dense.stride, dense.max_turn_deg)
     if not clouds:
         return np.zeros((0, 3)), records, {"candidates": 0, "kept": 0}
-    if fusion == "multi-view":
-        points, counts = fuse_views(clouds, poses, K, (height, width), min_views)
+    if dense.fusion == "multi-view":
+        points, counts = fuse_views(clouds, poses, K, (height, width), dense.min_views)
         return points, records, counts
     footprints = [float(np.median(np.linalg.norm(cloud - poses[a][0], axis=1))) / fx for (a, _), cloud in clouds.items()]
     candidates = int(sum(len(c) for c in clouds.values()))

@@ -64,6 +64,8 @@ def reconstruct_extras(args: argparse.Namespace) -> dict[str, Any]:
     extras: dict[str, Any] = {} if args.pose_sigma is None else {"pose_sigma_m": args.pose_sigma}
     if args.dense_fusion != "pairs" or args.min_views != 1:
         extras.update(dense_fusion=args.dense_fusion, min_views=args.min_views)
+    if args.dense_max_turn is not None:
+        extras["dense_max_turn_deg"] = args.dense_max_turn
     return extras
 
 
@@ -122,7 +124,7 @@ def cmd_trajectories(args: argparse.Namespace) -> int:
                           progress=None if args.json else lambda m: print(m, file=sys.stderr), driver=args.driver,
                           reconstructor=args.reconstructor, runner=RunnerOptions.from_args(args),
                           figure=args.figure, route=args.route, dense_fusion=args.dense_fusion,
-                          random_light=lights)
+                          dense_max_turn_deg=args.dense_max_turn, random_light=lights)
     emit_result(result, lambda: trajectories_text(result), as_json=args.json, output=args.output, announce=False)
     return 0
 
@@ -163,6 +165,9 @@ def add_commands(commands: CommandRegister) -> None:
                          "kept only when other images' depth maps agree with it")
     sp.add_argument("--min-views", type=int, default=1,
                     help="multi-view: other images that must agree with a point (default 1)")
+    sp.add_argument("--dense-max-turn", type=float, metavar="DEG",
+                    help="match a pair only when neither camera turns more than DEG to rectify it, i.e. its "
+                         "baseline is at least 90 − DEG degrees off the line of sight (colmap: default 45)")
     sp.add_argument("--dense-stride", type=int, default=1,
                     help="keep every Nth dense pixel each way (default 1: all)")
     sp.add_argument("--wide-baseline", action="store_true",
@@ -224,6 +229,9 @@ def _trajectories_command(commands: CommandRegister) -> None:
                     help="the reconstructor's route for every image set, as `pvt reconstruct --route` (default sfm)")
     sp.add_argument("--dense-fusion", choices=("pairs", "multi-view"), default="pairs",
                     help="the dense step's fusion, as `pvt reconstruct --dense-fusion` (default pairs)")
+    sp.add_argument("--dense-max-turn", type=float, metavar="DEG",
+                    help="the dense step's rectification limit, as `pvt reconstruct --dense-max-turn` "
+                         "(default the reconstructor's)")
     sp.add_argument("--random-light", default="lit,any",
                     help="random image sets: of faces lit in their division (lit), of any visible face in sun "
                          "or shade, as the thesis's random photographs were (any), or one of each (default lit,any)")

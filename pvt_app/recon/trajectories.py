@@ -333,19 +333,23 @@ def trajectories(project: Project, planners: tuple[str, ...] = DEFAULT_PLANNERS,
                  tau_m: float | None = None, progress: Progress = None, driver: str = "sim",
                  reconstructor: str = "colmap", runner: RunnerOptions | None = None,
                  figure: str | None = None, route: str = "sfm", dense_fusion: str = "pairs",
+                 dense_max_turn_deg: float | None = None,
                  random_light: tuple[str, ...] = RANDOM_LIGHT) -> dict[str, Any]:
     """Run the experiment (module docstring) on an opened site; returns the JSON of
     `pvt experiment trajectories`. With a `workdir`, every finished render and model is
     kept in `workdir/tasks` and a rerun resumes; `figure` writes the covered-wall PNG;
-    `route` and `dense_fusion` are the reconstructor's (`pvt reconstruct --route`,
-    `--dense-fusion`), the same for every image set."""
+    `route`, `dense_fusion` and `dense_max_turn_deg` (None: the reconstructor's default)
+    are the reconstructor's (`pvt reconstruct --route`, `--dense-fusion`,
+    `--dense-max-turn`), the same for every image set."""
     started = time.perf_counter()
     size = check_arguments(planners, trials, pixels, project.host)
     backends = Backends(project, driver, reconstructor)
     backends.driver_plugin((RENDER_VIEW, TRUTH_MESH), "the trajectories experiment")
     project.host.one(RECONSTRUCTORS, reconstructor, None, "--reconstructor")
     runner = runner or RunnerOptions(quiet=progress is None)
-    how = {"max_features": max_features, "route": route, "dense_fusion": dense_fusion}
+    how: dict[str, Any] = {"max_features": max_features, "route": route, "dense_fusion": dense_fusion}
+    if dense_max_turn_deg is not None:  # only when given: the default's models keep their keys
+        how["dense_max_turn_deg"] = dense_max_turn_deg
     if workdir is None:
         with tempfile.TemporaryDirectory(prefix="pvt-trajectories-") as tmp:
             return _experiment(backends, planners, trials, seed, size, Path(tmp), how, tau_m, progress,
@@ -356,22 +360,40 @@ def trajectories(project: Project, planners: tuple[str, ...] = DEFAULT_PLANNERS,
 
 def _plan_all(backends: Backends, planners: tuple[str, ...], trials: int, seed: int, work: Path,
               say: Callable[[str], None]) -> list[Planned]:
-    """Every planner's plan of every trial, written to `work/plans/<digest>.json`."""
+    """Every planner's plan of every trial, written to `work/plans/<digest>.json`. A plan
+    made before in this work folder (same instance, spec, seed and time limit) is read
+    back instead of planned again: a planner under a time limit need not repeat itself,
+    and a resumed run must render the pictures it rendered before."""
     from pvt_app.files.atomic import write_json_atomic
-    from pvt_app.optwind.plan import plan_to_dict
+    from pvt_app.optwind.plan import load_plan, plan_to_dict
     from pvt_app.optwind.provenance import plan_digest
-    from pvt_app.planning.run import run_planner
+    from pvt_app.optwind.value import score_plan
+    from pvt_app.planning.run import PlanResult, run_planner
 
     inst = backends.project.instance
+    store = ResultStore(work / "tasks")
     out = []
     for trial in range(trials):
         for spec in planners:
-            result = run_planner(spec, inst, seed=seed + trial, time_limit_s=PLAN_TIME_LIMIT_S,
-                                 host=backends.project.host)
-            digest = plan_digest(result.plan, inst)
-            path = work / "plans" / f"{digest[:16]}.json"
-            write_json_atomic(path, plan_to_dict(result.plan, result.instance))
-            say(f"trial {trial}: {spec} plans {plan_images(result)} pictures, value {result.score.value_pct:.1f} %")
+            key = task_key("plan", inst.hash, spec, seed + trial, PLAN_TIME_LIMIT_S)
+            kept = store.get(key)
+            if kept is not None and (work / "plans" / kept["plan"]).is_file():
+                path = work / "plans" / kept["plan"]
+                plan = load_plan(path, inst)
+                result = PlanResult(spec, inst.spec.positions.start, plan, score_plan(inst, plan),
+                                    float(kept["seconds"]), inst)
+                digest = kept["digest"]
+                again = " (kept from an earlier run)"
+            else:
+                result = run_planner(spec, inst, seed=seed + trial, time_limit_s=PLAN_TIME_LIMIT_S,
+                                     host=backends.project.host)
+                digest = plan_digest(result.plan, inst)
+                path = work / "plans" / f"{digest[:16]}.json"
+                write_json_atomic(path, plan_to_dict(result.plan, result.instance))
+                store.put(key, {"plan": path.name, "digest": digest, "seconds": result.seconds})
+                again = ""
+            say(f"trial {trial}: {spec} plans {plan_images(result)} pictures, value {result.score.value_pct:.1f} %"
+                + again)
             out.append(Planned(spec, planner_kind(spec), trial, result, path, digest))
     return out
 

@@ -102,6 +102,32 @@ def test_a_pair_taken_from_one_place_is_not_rectified(wall, tmp_path):
         rectify(first, turned, K)
 
 
+def test_the_turn_limit_decides_a_pair_whose_baseline_runs_near_the_line_of_sight(wall, tmp_path):
+    """Both cameras look at the wall along +y; the second is 0.5 m aside and 0.7 m nearer,
+    a baseline 35.5° off the optical axis, so each turns 54.5° to the common orientation:
+    not rectified at the default 45° nor at 54°, rectified at 55°."""
+    first = _posed(wall, tmp_path, "far", (0.0, -5.0, -2.0), target=(0.0, 0.0, -2.0))
+    second = _posed(wall, tmp_path, "near", (0.5, -4.3, -2.0), target=(0.5, 0.0, -2.0))
+    with pytest.raises(NotRectifiable, match="baseline runs within 3[56]° of a line of sight"):
+        rectify(first, second, K)
+    with pytest.raises(NotRectifiable):
+        rectify(first, second, K, max_turn_deg=54.0)
+    rect = rectify(first, second, K, max_turn_deg=55.0)
+    assert rect.baseline_m == pytest.approx(np.hypot(0.5, 0.7))
+
+
+def test_the_turn_limit_is_recorded_and_checked(wall_run, tmp_path, capsys):
+    from pvt_app.cli import main
+
+    recon = reconstruct_run(wall_run, tmp_path / "model", route="known-poses", max_features=2048,
+                            dense_max_turn_deg=60.0)
+    assert recon["dense_fusion"]["max_turn_deg"] == 60.0
+    assert main(["reconstruct", str(wall_run), "-o", str(tmp_path / "bad"), "--dense-max-turn", "90"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--dense-max-turn" in err and "between 0 and 90" in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "bad").exists()
+
+
 def test_pairs_need_baseline_and_likeness():
     """No partner without baseline (same place) or with too much (70° apart); the rest ranked by
     shared points."""

@@ -78,7 +78,7 @@ def test_the_pipeline_fuses_the_whole_image_set_and_says_so(tmp_path):
     for fusion in ("pairs", "multi-view"):
         recon = reconstruct_run(run, run / fusion, route="known-poses", max_features=2048, num_threads=1,
                                 dense_fusion=fusion, min_views=2, dense_stride=2)
-        assert recon["dense_fusion"] == {"fusion": fusion, "min_views": 2}
+        assert recon["dense_fusion"] == {"fusion": fusion, "min_views": 2, "max_turn_deg": 45.0}
         scores[fusion] = (recon, evaluate_model(run / fusion, run / "truth.ply", (0.02, 0.05), spacing_m=0.05))
     pairs, multi = scores["pairs"][0], scores["multi-view"][0]
     assert pairs["dense_kept"] == pairs["dense_candidates"] == multi["dense_candidates"]

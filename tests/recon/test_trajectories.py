@@ -13,6 +13,7 @@ import pytest
 
 from pvt_app.cli import main
 from pvt_app.recon.trajectories import (
+    _plan_all,
     medians,
     misplaced_images,
     planner_kind,
@@ -219,10 +220,10 @@ def test_misplaced_counts_each_image_once_beyond_the_evaluate_limit():
 
 
 def test_a_rerun_in_the_same_work_folder_runs_no_task_again(toy_run):
-    # Three renders, three reconstructions and three scores, each kept once; the second run
-    # wrote nothing.
+    # Two plans, three renders, three reconstructions and three scores, each kept once; the
+    # second run wrote nothing.
     kinds = sorted(line.split('"key": "')[1].split("-")[0] for line in toy_run.written)
-    assert kinds == ["model"] * 3 + ["render"] * 3 + ["wall"] * 3
+    assert kinds == ["model"] * 3 + ["plan"] * 2 + ["render"] * 3 + ["wall"] * 3
     strip = lambda r: {k: v for k, v in r.items() if k != "seconds"}  # noqa: E731
     assert strip(toy_run.again) == strip(toy_run.first)
 
@@ -233,3 +234,26 @@ def test_another_tau_rescores_the_kept_models_and_reconstructs_nothing(toy_run):
     for fine, coarse in zip(toy_run.first["trajectories"], toy_run.coarser["trajectories"], strict=True):
         assert coarse["model"] == fine["model"] and coarse["registered"] == fine["registered"]
         assert coarse["covered"] != fine["covered"]  # scored again, at the new τ
+
+
+def test_a_kept_plan_is_read_back_not_planned_again(simple_pit_planned, tmp_path, monkeypatch):
+    # A planner under a time limit need not repeat itself: a resumed run must render the
+    # pictures of the plan it made before, so the plan is kept like any task.
+    import pvt_app.planning.run as run
+    from pvt_app.plugins import default_host
+
+    _world, inst, _plan, _score = simple_pit_planned
+    calls = []
+    real = run.run_planner
+    monkeypatch.setattr(run, "run_planner", lambda spec, *a, **k: calls.append(spec) or real(spec, *a, **k))
+    backends = SimpleNamespace(project=SimpleNamespace(instance=inst, host=default_host()))
+    lines: list[str] = []
+    first = _plan_all(backends, ("greedy", "ils:iterations=20"), 1, 1, tmp_path, lines.append)
+    again = _plan_all(backends, ("greedy", "ils:iterations=20"), 1, 1, tmp_path, lines.append)
+    assert calls == ["greedy", "ils:iterations=20"]  # the second run planned nothing
+    for a, b in zip(first, again, strict=True):
+        assert (b.spec, b.digest, b.path) == (a.spec, a.digest, a.path)
+        assert b.result.plan.stops == a.result.plan.stops and b.result.score.J == a.result.score.J
+    assert lines[-1].endswith("(kept from an earlier run)")
+    other = _plan_all(backends, ("greedy",), 1, 2, tmp_path, lines.append)  # another seed is another plan
+    assert calls == ["greedy", "ils:iterations=20", "greedy"] and other[0].trial == 0
