@@ -377,8 +377,8 @@ def _plan_all(backends: Backends, planners: tuple[str, ...], trials: int, seed: 
         for spec in planners:
             key = task_key("plan", inst.hash, spec, seed + trial, PLAN_TIME_LIMIT_S)
             kept = store.get(key)
-            if kept is not None and (work / "plans" / kept["plan"]).is_file():
-                path = work / "plans" / kept["plan"]
+            path = work / "plans" / kept["plan"] if kept else None
+            if kept and path and path.is_file():
                 plan = load_plan(path, inst)
                 result = PlanResult(spec, inst.spec.positions.start, plan, score_plan(inst, plan),
                                     float(kept["seconds"]), inst)
