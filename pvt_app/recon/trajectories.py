@@ -3,7 +3,7 @@
 For each trial t (0 … trials − 1):
 
 1. Plan the site with every planner spec of `planners` (seed `seed + t`; options pass
-   through, e.g. `ils:iterations=200`). A deterministic planner gives the same plan every
+   through, e.g. `ils:iterations=200`), one task per plan. A deterministic planner gives the same plan every
    trial, and since every task is keyed by its inputs, that plan is simulated and
    reconstructed once. The *reference* trajectory is the first planner listed.
 2. Random image sets (Fig. 7.6), one per `random_light` choice, of as many pictures as the
@@ -19,7 +19,7 @@ For each trial t (0 … trials − 1):
    reconstruct every image set as one task (incremental SfM of all its pictures, aligned
    to the recorded poses, and the dense step of `pvt reconstruct`); then score every model
    as one task. Scoring is a task of its own so that another τ rescoring kept models
-   reconstructs nothing.
+   reconstructs nothing. All the steps share one cluster (`SharedCluster`).
 4. Score each model against the truth (`pvt_app.recon.wall`):
 
    - `covered_area_m2`: m² of the truth surface within 2τ of a model point;
@@ -57,7 +57,7 @@ from pvt_app.plugins import RECONSTRUCTORS
 from pvt_app.recon.experiment import Backends, default_tau, files_hash, serial_options
 from pvt_app.recon.wall import WallSamples, covered, target_wall
 from pvt_app.rover.contract import RENDER_VIEW, TRUTH_MESH
-from pvt_app.tasks.runner import ResultStore, RunnerOptions, Task, run_tasks, task_key
+from pvt_app.tasks.runner import ResultStore, RunnerOptions, SharedCluster, Task, run_tasks, task_key
 
 if TYPE_CHECKING:
     from pvt_app.planning.run import PlanResult
@@ -157,6 +157,26 @@ def plan_images(result: PlanResult) -> int:
 
 
 # --- tasks: each runs in a worker, which reopens the site and finds plugins by name ---------
+
+
+def plan_task(site: str, spec: str, seed: int, time_limit_s: float, instance_hash: str,
+              plans_dir: str) -> dict[str, Any]:
+    """Plan the site with `spec` and write the plan to `plans_dir`/<digest>.json."""
+    from pvt_app.files.atomic import write_json_atomic
+    from pvt_app.optwind.plan import plan_to_dict
+    from pvt_app.optwind.provenance import plan_digest
+    from pvt_app.planning.run import run_planner
+    from pvt_app.world.project import open_world
+
+    project = open_world(site)
+    inst = project.instance
+    if inst.hash != instance_hash:  # the site file changed under the run
+        raise InputError(site, None, "the site changed during the run: its instance is not the one being planned")
+    result = run_planner(spec, inst, seed=seed, time_limit_s=time_limit_s, host=project.host)
+    digest = plan_digest(result.plan, inst)
+    path = Path(plans_dir) / f"{digest[:16]}.json"
+    write_json_atomic(path, plan_to_dict(result.plan, result.instance))
+    return {"plan": path.name, "digest": digest, "seconds": result.seconds}
 
 
 def render_planned_task(site: str, plan_path: str, out: str, driver: str, seed: int,
@@ -358,49 +378,56 @@ def trajectories(project: Project, planners: tuple[str, ...] = DEFAULT_PLANNERS,
                        figure, started, random_light)
 
 
-def _plan_all(backends: Backends, planners: tuple[str, ...], trials: int, seed: int, work: Path,
-              say: Callable[[str], None]) -> list[Planned]:
-    """Every planner's plan of every trial, written to `work/plans/<digest>.json`. A plan
-    made before in this work folder (same instance, spec, seed and time limit) is read
-    back instead of planned again: a planner under a time limit need not repeat itself,
-    and a resumed run must render the pictures it rendered before."""
-    from pvt_app.files.atomic import write_json_atomic
-    from pvt_app.optwind.plan import load_plan, plan_to_dict
-    from pvt_app.optwind.provenance import plan_digest
+def _plan_all(backends: Backends, planners: tuple[str, ...], trials: int, seed: int, work: Path, site_path: str,
+              runner: RunnerOptions, cluster: SharedCluster | None, say: Callable[[str], None]) -> list[Planned]:
+    """Every planner's plan of every trial, written to `work/plans/<digest>.json`, one task
+    each on the task runner (key: the instance, the spec, the seed and the time limit). A
+    plan made before in this work folder is read back instead of planned again: a planner
+    under a time limit need not repeat itself, and a resumed run must render the pictures
+    it rendered before."""
+    from pvt_app.optwind.plan import load_plan
     from pvt_app.optwind.value import score_plan
-    from pvt_app.planning.run import PlanResult, run_planner
+    from pvt_app.planning.run import PlanResult
 
     inst = backends.project.instance
     store = ResultStore(work / "tasks")
+    runs = [(trial, spec) for trial in range(trials) for spec in planners]
+    tasks = [Task(task_key("plan", inst.hash, spec, seed + trial, PLAN_TIME_LIMIT_S), plan_task,
+                  (site_path, spec, seed + trial, PLAN_TIME_LIMIT_S, inst.hash, str(work / "plans")),
+                  f"plan {spec} trial {trial}") for trial, spec in runs]
+    kept = set()
+    for t in tasks:
+        found = store.get(t.key)
+        if found is not None and (work / "plans" / found["plan"]).is_file():
+            kept.add(t.key)
+        else:  # a result whose plan file is gone is planned again
+            store.path(t.key).unlink(missing_ok=True)
+    if todo := {t.key for t in tasks} - kept:
+        say(f"planning {len(todo)} plans on the task runner")
     out = []
-    for trial in range(trials):
-        for spec in planners:
-            key = task_key("plan", inst.hash, spec, seed + trial, PLAN_TIME_LIMIT_S)
-            kept = store.get(key)
-            path = work / "plans" / kept["plan"] if kept else None
-            if kept and path and path.is_file():
-                plan = load_plan(path, inst)
-                result = PlanResult(spec, inst.spec.positions.start, plan, score_plan(inst, plan),
-                                    float(kept["seconds"]), inst)
-                digest = kept["digest"]
-                again = " (kept from an earlier run)"
-            else:
-                result = run_planner(spec, inst, seed=seed + trial, time_limit_s=PLAN_TIME_LIMIT_S,
-                                     host=backends.project.host)
-                digest = plan_digest(result.plan, inst)
-                path = work / "plans" / f"{digest[:16]}.json"
-                write_json_atomic(path, plan_to_dict(result.plan, result.instance))
-                store.put(key, {"plan": path.name, "digest": digest, "seconds": result.seconds})
-                again = ""
-            say(f"trial {trial}: {spec} plans {plan_images(result)} pictures, value {result.score.value_pct:.1f} %"
-                + again)
-            out.append(Planned(spec, planner_kind(spec), trial, result, path, digest))
+    for (trial, spec), t, done in zip(runs, tasks, run_tasks(tasks, store, runner, "plans", cluster=cluster),
+                                      strict=True):
+        path = work / "plans" / done["plan"]
+        plan = load_plan(path, inst)
+        result = PlanResult(spec, inst.spec.positions.start, plan, score_plan(inst, plan), float(done["seconds"]), inst)
+        say(f"trial {trial}: {spec} plans {plan_images(result)} pictures, value {result.score.value_pct:.1f} %"
+            + (" (kept from an earlier run)" if t.key in kept else ""))
+        out.append(Planned(spec, planner_kind(spec), trial, result, path, done["digest"]))
     return out
 
 
 def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed: int, size: tuple[int, int] | None,
                 work: Path, how: dict[str, Any], tau_m: float | None, progress: Progress, runner: RunnerOptions,
                 figure: str | None, started: float, random_light: tuple[str, ...]) -> dict[str, Any]:
+    with SharedCluster(runner) as cluster:  # one cluster for every step below
+        return _steps(backends, planners, trials, seed, size, work, how, tau_m, progress, runner, cluster, figure,
+                      started, random_light)
+
+
+def _steps(backends: Backends, planners: tuple[str, ...], trials: int, seed: int, size: tuple[int, int] | None,
+           work: Path, how: dict[str, Any], tau_m: float | None, progress: Progress, runner: RunnerOptions,
+           cluster: SharedCluster, figure: str | None, started: float,
+           random_light: tuple[str, ...]) -> dict[str, Any]:
     import hashlib
 
     say = progress or (lambda _m: None)
@@ -408,7 +435,7 @@ def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed
     world = project.world
     site_path = str(Path(project.loaded.path).resolve())
     site_hash = hashlib.sha256(Path(site_path).read_bytes()).hexdigest()
-    plans = _plan_all(backends, planners, trials, seed, work, say)
+    plans = _plan_all(backends, planners, trials, seed, work, site_path, runner, cluster, say)
     reference = {p.trial: p for p in plans if p.spec == planners[0]}
     targets = target_faces(reference[0].result)
     common = (backends.driver, seed, size)
@@ -416,7 +443,7 @@ def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed
     for p in plans:
         key = task_key("render-planned", site_hash, project.instance.hash, p.digest, *common)
         task = Task(key, render_planned_task, (site_path, str(p.path), str(work / "runs" / key), *common),
-                    f"render {p.spec} trial {p.trial}")
+                    f"render {p.spec} trial {p.trial}", plan_images(p.result))
         sets.append({"kind": p.kind, "planner": p.spec, "trial": p.trial, "render": task})
     for trial in range(trials):
         ref = reference[trial]
@@ -424,12 +451,12 @@ def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed
             views = random_views(world, plan_images(ref.result), np.random.default_rng([seed, trial]), light)
             key = task_key("render-random", site_hash, project.instance.hash, views, *common)
             task = Task(key, render_random_task, (site_path, str(ref.path), str(work / "runs" / key), *common, views),
-                        f"render random {light} trial {trial}")
+                        f"render random {light} trial {trial}", len(views))
             sets.append({"kind": "random", "planner": None, "light": light, "trial": trial, "render": task,
                          "views": views})
     say(f"rendering {len({s['render'].key for s in sets})} image sets on the task runner")
     store = ResultStore(work / "tasks")
-    renders = run_tasks([s["render"] for s in sets], store, runner, "renders")
+    renders = run_tasks([s["render"] for s in sets], store, runner, "renders", cluster=cluster)
     from pvt_app.recon.runfile import load_run
 
     truth = str(load_run(renders[0]["run"]).truth)  # of the reference trajectory of trial 0
@@ -442,9 +469,9 @@ def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed
         key = task_key("model", backends.reconstructor, files_hash(run_dir, images), sorted(how.items()))
         recon_tasks.append(Task(key, reconstruct_set_task, (backends.reconstructor, str(run_dir), images,
                                                             str(work / "models" / key), how),
-                                f"{row_name(s)} trial {s['trial']}"))
+                                f"{row_name(s)} trial {s['trial']}", len(images)))
     say(f"reconstructing {len({t.key for t in recon_tasks})} image sets on the task runner")
-    models = run_tasks(recon_tasks, store, runner, "reconstructions")
+    models = run_tasks(recon_tasks, store, runner, "reconstructions", cluster=cluster)
     suns, cameras = np.asarray(world.sun, float).tolist(), np.asarray(world.cameras, float).tolist()
     wall = (truth, world.faces, tau, targets, lit_any, visible_any, suns, cameras)
     score_tasks = []
@@ -453,7 +480,7 @@ def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed
         score_tasks.append(Task(key, score_model_task, (str(work / "models" / t.key), m["status"] == "ok",
                                                         str(work / "scores" / key), *wall),
                                 f"score {row_name(s)} trial {s['trial']}"))
-    scores = run_tasks(score_tasks, store, runner, "scores")
+    scores = run_tasks(score_tasks, store, runner, "scores", cluster=cluster)
     rows = [{"kind": s["kind"], "planner": s["planner"], **({"light": s["light"]} if "light" in s else {}),
              "trial": s["trial"], **m, **sc, "run": r["run"], "model": str(work / "models" / t.key),
              "covered": str(work / "scores" / st.key / "covered.npy")}

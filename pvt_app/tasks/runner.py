@@ -78,6 +78,9 @@ class Task:
     fn: Callable[..., dict[str, Any]]
     args: tuple[Any, ...] = field(default=())
     label: str = ""
+    #: Higher runs first when workers are busy: give long tasks a higher one, so that the
+    #: last task to finish is not a long one started late.
+    priority: int = 0
 
 
 def task_key(kind: str, *parts: Any) -> str:
@@ -251,16 +254,41 @@ class TaskSession:
         self._stack.close()
 
 
+class SharedCluster:
+    """One cluster for the several fan-outs of one command (`run_tasks(..., cluster=)`), so
+    that its workers start and import once. It starts when a first task must run (a rerun
+    that finds every result kept starts none) and stops when the `with` block ends."""
+
+    def __init__(self, options: RunnerOptions) -> None:
+        self.options = options
+        self._stack = contextlib.ExitStack()
+        self._client: Any = None
+
+    def client(self) -> Any:
+        if self._client is None:
+            self._client = self._stack.enter_context(dask_client(self.options))
+        return self._client
+
+    def __enter__(self) -> SharedCluster:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stack.close()
+        self._client = None
+
+
 class Interrupted(SystemExit):
     """Ctrl-C during a fan-out: the cluster is stopped, finished results are kept."""
 
 
 def run_tasks(tasks: Sequence[Task], store: ResultStore, options: RunnerOptions, what: str,
-              describe: Callable[[dict[str, Any]], str] | None = None) -> list[dict[str, Any]]:
+              describe: Callable[[dict[str, Any]], str] | None = None,
+              cluster: SharedCluster | None = None) -> list[dict[str, Any]]:
     """Results of `tasks` in order: from the store where done, else computed on the cluster
-    and stored as each finishes (`describe(result)` names it in the progress line, else the
-    task's label). A task that raises stops the run (its error is raised here); results
-    finished before it stay in the store."""
+    (`cluster`'s, else one started for this call) and stored as each finishes
+    (`describe(result)` names it in the progress line, else the task's label). A task that
+    raises stops the run (its error is raised here); results finished before it stay in
+    the store."""
     results: dict[str, dict[str, Any]] = {}
     for t in tasks:
         found = store.get(t.key)
@@ -270,7 +298,7 @@ def run_tasks(tasks: Sequence[Task], store: ResultStore, options: RunnerOptions,
     progress = Progress(what, len({t.key for t in tasks}), len(results), options.quiet)
     if todo:
         try:
-            _compute(todo, store, options, results, progress, describe)
+            _compute(todo, store, options, results, progress, describe, cluster)
         except KeyboardInterrupt:
             print(f"{what}: interrupted with {progress.done}/{progress.total} done; finished results are kept "
                   f"in {store.root} and a rerun resumes from them", file=sys.stderr)
@@ -279,12 +307,13 @@ def run_tasks(tasks: Sequence[Task], store: ResultStore, options: RunnerOptions,
 
 
 def _compute(todo: list[Task], store: ResultStore, options: RunnerOptions, results: dict[str, dict[str, Any]],
-             progress: Progress, describe: Callable[[dict[str, Any]], str] | None) -> None:
+             progress: Progress, describe: Callable[[dict[str, Any]], str] | None,
+             cluster: SharedCluster | None) -> None:
     from distributed import as_completed
 
     labels = {t.key: t.label for t in todo}
-    with dask_client(options) as client:
-        futures = [client.submit(pinned, t.fn, *t.args, key=t.key, pure=False) for t in todo]
+    with contextlib.nullcontext(cluster.client()) if cluster else dask_client(options) as client:
+        futures = [client.submit(pinned, t.fn, *t.args, key=t.key, pure=False, priority=t.priority) for t in todo]
         try:
             for future in as_completed(futures):
                 result = future.result()  # a task's own error is raised here, with its message

@@ -22,6 +22,7 @@ from pvt_app.recon.trajectories import (
     random_views,
 )
 
+SITES = Path(__file__).resolve().parents[2] / "sites"
 TOY_PIXELS, TOY_SEED = "480x360", 1
 
 #: A toy pit: 15 m radius, six wall faces of which three are lit (the sun stays in the south),
@@ -236,24 +237,32 @@ def test_another_tau_rescores_the_kept_models_and_reconstructs_nothing(toy_run):
         assert coarse["covered"] != fine["covered"]  # scored again, at the new τ
 
 
-def test_a_kept_plan_is_read_back_not_planned_again(simple_pit_planned, tmp_path, monkeypatch):
+def test_plans_are_tasks_and_a_kept_plan_is_read_back_not_planned_again(tmp_path):
     # A planner under a time limit need not repeat itself: a resumed run must render the
-    # pictures of the plan it made before, so the plan is kept like any task.
-    import pvt_app.planning.run as run
-    from pvt_app.plugins import default_host
+    # pictures of the plan it made before, so each plan is a task whose result is kept.
+    from pvt_app.tasks.runner import RunnerOptions, SharedCluster
+    from pvt_app.world.project import open_world
 
-    _world, inst, _plan, _score = simple_pit_planned
-    calls = []
-    real = run.run_planner
-    monkeypatch.setattr(run, "run_planner", lambda spec, *a, **k: calls.append(spec) or real(spec, *a, **k))
-    backends = SimpleNamespace(project=SimpleNamespace(instance=inst, host=default_host()))
+    site = str(SITES / "simple-pit.yaml")
+    backends = SimpleNamespace(project=open_world(site))
+    log = tmp_path / "tasks" / "written.jsonl"
     lines: list[str] = []
-    first = _plan_all(backends, ("greedy", "ils:iterations=20"), 1, 1, tmp_path, lines.append)
-    again = _plan_all(backends, ("greedy", "ils:iterations=20"), 1, 1, tmp_path, lines.append)
-    assert calls == ["greedy", "ils:iterations=20"]  # the second run planned nothing
-    for a, b in zip(first, again, strict=True):
-        assert (b.spec, b.digest, b.path) == (a.spec, a.digest, a.path)
-        assert b.result.plan.stops == a.result.plan.stops and b.result.score.J == a.result.score.J
-    assert lines[-1].endswith("(kept from an earlier run)")
-    other = _plan_all(backends, ("greedy",), 1, 2, tmp_path, lines.append)  # another seed is another plan
-    assert calls == ["greedy", "ils:iterations=20", "greedy"] and other[0].trial == 0
+    with SharedCluster(RunnerOptions(workers=2, quiet=True)) as cluster:
+        plan = lambda specs, seed: _plan_all(backends, specs, 1, seed, tmp_path, site,  # noqa: E731
+                                             cluster.options, cluster, lines.append)
+        first = plan(("greedy", "ils:iterations=20"), 1)
+        assert len(log.read_text().splitlines()) == 2  # one plan task each
+        again = plan(("greedy", "ils:iterations=20"), 1)
+        assert len(log.read_text().splitlines()) == 2  # the second run planned nothing
+        for a, b in zip(first, again, strict=True):
+            assert (b.spec, b.digest, b.path) == (a.spec, a.digest, a.path)
+            assert b.result.plan.stops == a.result.plan.stops and b.result.score.J == a.result.score.J
+        assert lines[-1].endswith("(kept from an earlier run)") and "(kept" not in lines[1]
+        other = plan(("greedy",), 2)  # another seed is another plan
+        assert len(log.read_text().splitlines()) == 3 and other[0].trial == 0
+        first[0].path.unlink()  # a kept result whose plan file is gone is planned again
+        redone = plan(("greedy",), 1)
+        assert len(log.read_text().splitlines()) == 4 and redone[0].path.is_file()
+        assert redone[0].digest == first[0].digest  # greedy is deterministic: the same plan
+
+
