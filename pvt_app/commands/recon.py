@@ -139,6 +139,38 @@ def cmd_bench_recon(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench_trajectories(args: argparse.Namespace) -> int:
+    from pvt_app.recon.bench_trajectories import (
+        bench_trajectories,
+        bench_trajectories_text,
+        experiment_options,
+    )
+
+    options = experiment_options(args.experiment)
+    counts = tuple(parse_counts(args.workers_list))
+    if args.repeat < 1:
+        raise InputError(None, "--repeat", f"expected at least 1, got {args.repeat}")
+    plans_from = Path(args.plans_from) if args.plans_from else None
+    if plans_from is not None and not (plans_from / "plans").is_dir():
+        raise InputError(args.plans_from, "--plans-from", "expected an experiment's work folder (with plans/ in it)")
+    result = bench_trajectories(args.site, options, counts, args.repeat, plans_from,
+                                progress=None if args.json else lambda m: print(m, file=sys.stderr, flush=True))
+    emit_result(result, lambda: bench_trajectories_text(result), as_json=args.json, output=args.output,
+                announce=False)
+    return 0
+
+
+def parse_counts(text: str) -> list[int]:
+    """`--workers-list`: distinct worker counts of at least 1, in the order given."""
+    try:
+        counts = [int(n) for n in text.split(",") if n.strip()]
+    except ValueError:
+        counts = []
+    if not counts or min(counts) < 1 or len(set(counts)) != len(counts):
+        raise InputError(None, "--workers-list", f"expected distinct worker counts such as 1,2, got {text!r}")
+    return counts
+
+
 def add_commands(commands: CommandRegister) -> None:
     """Register the reconstruction commands on the `pvt` parser."""
     sp = commands.add("reconstruct", cmd_reconstruct, "build a 3D model from a rover run (pycolmap), in the site frame")
@@ -212,6 +244,19 @@ def add_commands(commands: CommandRegister) -> None:
     _backend_arguments(bp)
     bp.add_argument("--json", action="store_true")
     bp.add_argument("-o", "--output")
+    bt = commands.add("trajectories", cmd_bench_trajectories, "wall time of `pvt experiment trajectories` on one "
+                      "worker against more, each run a whole process in a fresh work folder", group="bench")
+    bt.add_argument("site", help="site file or built-in name")
+    bt.add_argument("--experiment", default="", metavar="OPTIONS",
+                    help="the experiment's options, one string (e.g. \"--planners tointrep,greedy --pixels 320x240\"); "
+                         "the bench sets --workers, --workdir and the output")
+    bt.add_argument("--workers-list", default="1,2", help="worker counts, run in turn each round (default 1,2)")
+    bt.add_argument("--repeat", type=int, default=3, help="rounds; medians are reported (default 3)")
+    bt.add_argument("--plans-from", metavar="WORKDIR",
+                    help="seed every run's work folder with the plans kept in this earlier --workdir, so every "
+                         "run reconstructs the same pictures")
+    bt.add_argument("--json", action="store_true")
+    bt.add_argument("-o", "--output")
 
 
 def _trajectories_command(commands: CommandRegister) -> None:
