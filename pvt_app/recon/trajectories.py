@@ -3,9 +3,9 @@
 For each trial t (0 … trials − 1):
 
 1. Plan the site with every planner spec of `planners` (seed `seed + t`; options pass
-   through, e.g. `ils:iterations=200`), one task per plan. A deterministic planner gives the same plan every
-   trial, and since every task is keyed by its inputs, that plan is simulated and
-   reconstructed once. The *reference* trajectory is the first planner listed.
+   through, e.g. `ils:iterations=200`), one task per plan. A deterministic planner gives
+   the same plan every trial, and since every task is keyed by its inputs, that plan is
+   simulated and reconstructed once. The *reference* trajectory is the first planner listed.
 2. Random image sets (Fig. 7.6), one per `random_light` choice, of as many pictures as the
    reference plan takes that trial: each picture a (division, position) node and a face
    aimed at, drawn uniformly from every triple where the face is visible from the position
@@ -43,6 +43,7 @@ the rover driver and the reconstructor by name in their default plugin host.
 
 from __future__ import annotations
 
+import contextlib
 import tempfile
 import time
 from collections.abc import Callable
@@ -370,16 +371,16 @@ def trajectories(project: Project, planners: tuple[str, ...] = DEFAULT_PLANNERS,
     how: dict[str, Any] = {"max_features": max_features, "route": route, "dense_fusion": dense_fusion}
     if dense_max_turn_deg is not None:  # only when given: the default's models keep their keys
         how["dense_max_turn_deg"] = dense_max_turn_deg
-    if workdir is None:
-        with tempfile.TemporaryDirectory(prefix="pvt-trajectories-") as tmp:
-            return _experiment(backends, planners, trials, seed, size, Path(tmp), how, tau_m, progress,
-                               runner, figure, started, random_light)
-    return _experiment(backends, planners, trials, seed, size, Path(workdir), how, tau_m, progress, runner,
-                       figure, started, random_light)
+    with contextlib.ExitStack() as stack:
+        work = Path(workdir) if workdir else Path(stack.enter_context(tempfile.TemporaryDirectory(
+            prefix="pvt-trajectories-")))
+        cluster = stack.enter_context(SharedCluster(runner))  # one for every step; stopped before the folder goes
+        return _experiment(backends, planners, trials, seed, size, work, how, tau_m, progress, cluster, figure,
+                           started, random_light)
 
 
 def _plan_all(backends: Backends, planners: tuple[str, ...], trials: int, seed: int, work: Path, site_path: str,
-              runner: RunnerOptions, cluster: SharedCluster | None, say: Callable[[str], None]) -> list[Planned]:
+              cluster: SharedCluster, say: Callable[[str], None]) -> list[Planned]:
     """Every planner's plan of every trial, written to `work/plans/<digest>.json`, one task
     each on the task runner (key: the instance, the spec, the seed and the time limit). A
     plan made before in this work folder is read back instead of planned again: a planner
@@ -405,7 +406,7 @@ def _plan_all(backends: Backends, planners: tuple[str, ...], trials: int, seed: 
     if todo := {t.key for t in tasks} - kept:
         say(f"planning {len(todo)} plans on the task runner")
     out = []
-    for (trial, spec), t, done in zip(runs, tasks, run_tasks(tasks, store, runner, "plans", cluster=cluster),
+    for (trial, spec), t, done in zip(runs, tasks, run_tasks(tasks, store, cluster.options, "plans", cluster=cluster),
                                       strict=True):
         path = work / "plans" / done["plan"]
         plan = load_plan(path, inst)
@@ -417,17 +418,8 @@ def _plan_all(backends: Backends, planners: tuple[str, ...], trials: int, seed: 
 
 
 def _experiment(backends: Backends, planners: tuple[str, ...], trials: int, seed: int, size: tuple[int, int] | None,
-                work: Path, how: dict[str, Any], tau_m: float | None, progress: Progress, runner: RunnerOptions,
+                work: Path, how: dict[str, Any], tau_m: float | None, progress: Progress, cluster: SharedCluster,
                 figure: str | None, started: float, random_light: tuple[str, ...]) -> dict[str, Any]:
-    with SharedCluster(runner) as cluster:  # one cluster for every step below
-        return _steps(backends, planners, trials, seed, size, work, how, tau_m, progress, runner, cluster, figure,
-                      started, random_light)
-
-
-def _steps(backends: Backends, planners: tuple[str, ...], trials: int, seed: int, size: tuple[int, int] | None,
-           work: Path, how: dict[str, Any], tau_m: float | None, progress: Progress, runner: RunnerOptions,
-           cluster: SharedCluster, figure: str | None, started: float,
-           random_light: tuple[str, ...]) -> dict[str, Any]:
     import hashlib
 
     say = progress or (lambda _m: None)
@@ -435,7 +427,7 @@ def _steps(backends: Backends, planners: tuple[str, ...], trials: int, seed: int
     world = project.world
     site_path = str(Path(project.loaded.path).resolve())
     site_hash = hashlib.sha256(Path(site_path).read_bytes()).hexdigest()
-    plans = _plan_all(backends, planners, trials, seed, work, site_path, runner, cluster, say)
+    plans = _plan_all(backends, planners, trials, seed, work, site_path, cluster, say)
     reference = {p.trial: p for p in plans if p.spec == planners[0]}
     targets = target_faces(reference[0].result)
     common = (backends.driver, seed, size)
@@ -456,7 +448,7 @@ def _steps(backends: Backends, planners: tuple[str, ...], trials: int, seed: int
                          "views": views})
     say(f"rendering {len({s['render'].key for s in sets})} image sets on the task runner")
     store = ResultStore(work / "tasks")
-    renders = run_tasks([s["render"] for s in sets], store, runner, "renders", cluster=cluster)
+    renders = run_tasks([s["render"] for s in sets], store, cluster.options, "renders", cluster=cluster)
     from pvt_app.recon.runfile import load_run
 
     truth = str(load_run(renders[0]["run"]).truth)  # of the reference trajectory of trial 0
@@ -471,7 +463,7 @@ def _steps(backends: Backends, planners: tuple[str, ...], trials: int, seed: int
                                                             str(work / "models" / key), how),
                                 f"{row_name(s)} trial {s['trial']}", len(images)))
     say(f"reconstructing {len({t.key for t in recon_tasks})} image sets on the task runner")
-    models = run_tasks(recon_tasks, store, runner, "reconstructions", cluster=cluster)
+    models = run_tasks(recon_tasks, store, cluster.options, "reconstructions", cluster=cluster)
     suns, cameras = np.asarray(world.sun, float).tolist(), np.asarray(world.cameras, float).tolist()
     wall = (truth, world.faces, tau, targets, lit_any, visible_any, suns, cameras)
     score_tasks = []
@@ -480,7 +472,7 @@ def _steps(backends: Backends, planners: tuple[str, ...], trials: int, seed: int
         score_tasks.append(Task(key, score_model_task, (str(work / "models" / t.key), m["status"] == "ok",
                                                         str(work / "scores" / key), *wall),
                                 f"score {row_name(s)} trial {s['trial']}"))
-    scores = run_tasks(score_tasks, store, runner, "scores", cluster=cluster)
+    scores = run_tasks(score_tasks, store, cluster.options, "scores", cluster=cluster)
     rows = [{"kind": s["kind"], "planner": s["planner"], **({"light": s["light"]} if "light" in s else {}),
              "trial": s["trial"], **m, **sc, "run": r["run"], "model": str(work / "models" / t.key),
              "covered": str(work / "scores" / st.key / "covered.npy")}

@@ -249,7 +249,7 @@ def test_plans_are_tasks_and_a_kept_plan_is_read_back_not_planned_again(tmp_path
     lines: list[str] = []
     with SharedCluster(RunnerOptions(workers=2, quiet=True)) as cluster:
         plan = lambda specs, seed: _plan_all(backends, specs, 1, seed, tmp_path, site,  # noqa: E731
-                                             cluster.options, cluster, lines.append)
+                                             cluster, lines.append)
         first = plan(("greedy", "ils:iterations=20"), 1)
         assert len(log.read_text().splitlines()) == 2  # one plan task each
         again = plan(("greedy", "ils:iterations=20"), 1)
