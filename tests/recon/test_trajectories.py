@@ -266,3 +266,17 @@ def test_plans_are_tasks_and_a_kept_plan_is_read_back_not_planned_again(tmp_path
         assert redone[0].digest == first[0].digest  # greedy is deterministic: the same plan
 
 
+
+
+def test_a_plan_task_refuses_a_site_that_changed_since_the_run_began(tmp_path):
+    from pvt_app.errors import InputError
+    from pvt_app.recon.trajectories import plan_task
+
+    site = str(SITES / "simple-pit.yaml")
+    with pytest.raises(InputError, match="simple-pit.yaml: the site changed during the run"):
+        plan_task(site, "greedy", 1, 10.0, "not-this-instance", str(tmp_path))
+    assert not any(tmp_path.iterdir())  # nothing planned, nothing written
+    from pvt_app.world.project import open_world
+
+    done = plan_task(site, "greedy", 1, 10.0, open_world(site).instance.hash, str(tmp_path))
+    assert (tmp_path / done["plan"]).is_file() and done["plan"] == done["digest"][:16] + ".json"
