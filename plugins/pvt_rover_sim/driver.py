@@ -122,10 +122,10 @@ class SimDriver:
         import os
 
         from pvt_app.rover.execute import planned_stops
-        from pvt_app.tasks.runner import SCHEDULER_ENV, RunnerOptions, TaskSession
+        from pvt_app.tasks.runner import SCHEDULER_ENV, RunnerOptions, SharedCluster
         from pvt_rover_sim.render import render_task
 
-        self.tasks = TaskSession(RunnerOptions(os.environ.get(SCHEDULER_ENV), self.workers, quiet=True))
+        self.tasks = SharedCluster(RunnerOptions(os.environ.get(SCHEDULER_ENV), self.workers, quiet=True))
         truth = self.tasks.share(self.truth)
         for stop in planned_stops(self.mission):
             for view in stop.views:

@@ -234,30 +234,12 @@ def _worker_environment() -> Iterator[None]:
         yield
 
 
-class TaskSession:
-    """A client held open across a run, for tasks whose results come back in memory (the
-    pictures of a simulated run) rather than into a result store."""
-
-    def __init__(self, options: RunnerOptions) -> None:
-        self._stack = contextlib.ExitStack()
-        self.client = self._stack.enter_context(dask_client(options))
-
-    def share(self, value: Any) -> Any:
-        """`value` sent once to every worker; pass what this returns to `submit`."""
-        return self.client.scatter(value, broadcast=True, hash=False)
-
-    def submit(self, fn: Callable[..., Any], *args: Any) -> Any:
-        """A future of `fn(*args)`, run pinned to one thread."""
-        return self.client.submit(pinned, fn, *args, pure=False)
-
-    def close(self) -> None:
-        self._stack.close()
-
-
 class SharedCluster:
-    """One cluster for the several fan-outs of one command (`run_tasks(..., cluster=)`), so
-    that its workers start and import once. It starts when a first task must run (a rerun
-    that finds every result kept starts none) and stops when the `with` block ends."""
+    """One cluster held open across a command: for its several fan-outs
+    (`run_tasks(..., cluster=)`), so that the workers start and import once, and for tasks
+    whose results come back in memory (`share`, `submit`: the pictures of a simulated run)
+    rather than into a result store. It starts when a first task must run (a rerun that
+    finds every result kept starts none) and stops at `close` or the end of its `with`."""
 
     def __init__(self, options: RunnerOptions) -> None:
         self.options = options
@@ -269,12 +251,23 @@ class SharedCluster:
             self._client = self._stack.enter_context(dask_client(self.options))
         return self._client
 
+    def share(self, value: Any) -> Any:
+        """`value` sent once to every worker; pass what this returns to `submit`."""
+        return self.client().scatter(value, broadcast=True, hash=False)
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Any:
+        """A future of `fn(*args)`, run pinned to one thread."""
+        return self.client().submit(pinned, fn, *args, pure=False)
+
+    def close(self) -> None:
+        self._stack.close()
+        self._client = None
+
     def __enter__(self) -> SharedCluster:
         return self
 
     def __exit__(self, *exc: object) -> None:
-        self._stack.close()
-        self._client = None
+        self.close()
 
 
 class Interrupted(SystemExit):
